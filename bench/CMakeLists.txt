@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+file(GLOB _b CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(_b)
+  add_executable(brickray_microbench ${_b})
+  target_link_libraries(brickray_microbench PRIVATE brickray_deliver brickray_read benchmark::benchmark)
+endif()

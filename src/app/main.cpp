@@ -1,0 +1,2 @@
+// brickray command line: render, bench, info.
+int main() { return 0; }

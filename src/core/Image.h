@@ -1,0 +1,49 @@
+// Framebuffers: the final Image and the PartialImage a brick renders over its screen rectangle.
+// Both hold premultiplied float RGBA, 4 floats per pixel, row 0 at the top of the picture.
+#pragma once
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+namespace br {
+
+// Half-open pixel rectangle [x0, x1) x [y0, y1).
+struct Rect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  int64_t area() const { return empty() ? 0 : int64_t(width()) * height(); }
+  Rect intersect(const Rect& o) const {
+    return {std::max(x0, o.x0), std::max(y0, o.y0), std::min(x1, o.x1), std::min(y1, o.y1)};
+  }
+  friend bool operator==(const Rect&, const Rect&) = default;
+};
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<float> rgba;  // premultiplied until the background is applied at delivery
+  Image() = default;
+  Image(int w, int h) : width(w), height(h), rgba(size_t(w) * size_t(h) * 4, 0.0f) {}
+  float* pixel(int x, int y) { return rgba.data() + (size_t(y) * width + x) * 4; }
+  const float* pixel(int x, int y) const { return rgba.data() + (size_t(y) * width + x) * 4; }
+};
+
+// What one brick contributes: premultiplied RGBA over `rect` only (transparent where no ray hit).
+struct PartialImage {
+  Rect rect;
+  int brick = -1;
+  std::vector<float> rgba;
+  void reset(const Rect& r) {
+    rect = r;
+    rgba.assign(size_t(r.area()) * 4, 0.0f);
+  }
+  float* pixel(int x, int y) {
+    return rgba.data() + (size_t(y - rect.y0) * rect.width() + (x - rect.x0)) * 4;
+  }
+  const float* pixel(int x, int y) const {
+    return rgba.data() + (size_t(y - rect.y0) * rect.width() + (x - rect.x0)) * 4;
+  }
+};
+
+}  // namespace br

@@ -1,0 +1,30 @@
+// The read stage's interface: a volume source reports its metadata and reads any sub-box of
+// values, so that each brick (and later each rank) reads only what it holds.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "core/Volume.h"
+
+namespace br {
+
+struct OpenOptions {
+  std::string variable;  // empty: the input's first (or only) variable
+  int timeStep = 0;
+};
+
+class VolumeSource {
+ public:
+  virtual ~VolumeSource() = default;
+  virtual const VolumeInfo& info() const = 0;
+  // Reads the stored values of `box` (value indices, inside info().dims) in the input's own
+  // scalar type, x fastest, into dst (box.count() * scalarSize(info().type) bytes).
+  // Throws InputError when the data cannot be read. Safe to call from one thread at a time.
+  virtual void read(const Box3i& box, void* dst) = 0;
+};
+
+// Opens a file or a builtin:NAME[:N|:NXxNYxNZ] volume, choosing the reader by name from the
+// registry (builtin prefix, then file extension / header). Throws InputError / UsageError.
+std::unique_ptr<VolumeSource> openVolume(const std::string& input, const OpenOptions& options = {});
+
+}  // namespace br

@@ -1,0 +1,25 @@
+# One GoogleTest executable per stage folder; shell tests of the command line in app/.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(BRICKRAY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real volumes for tests")
+
+foreach(stage core read render composite deliver)
+  file(GLOB _t CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
+  if(_t)
+    add_executable(test_${stage} ${_t})
+    target_link_libraries(test_${stage} PRIVATE brickray_${stage} brickray_read GTest::gtest_main)
+    target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(test_${stage} PRIVATE
+      BRICKRAY_DATA_DIR="${BRICKRAY_DATA_DIR}" BRICKRAY_EXE="$<TARGET_FILE:brickray>")
+    gtest_discover_tests(test_${stage} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${stage}.")
+  endif()
+endforeach()
+
+# Command-line tests: each tests/app/*.sh gets the binary and the data folder.
+file(GLOB _sh CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.sh)
+foreach(script ${_sh})
+  get_filename_component(_n ${script} NAME_WE)
+  add_test(NAME app.${_n} COMMAND bash ${script} $<TARGET_FILE:brickray> ${BRICKRAY_DATA_DIR})
+  set_tests_properties(app.${_n} PROPERTIES TIMEOUT 300)
+endforeach()
