@@ -1,0 +1,1 @@
+// placeholder, replaced as the composite stage lands

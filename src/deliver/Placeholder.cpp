@@ -1,0 +1,1 @@
+// placeholder, replaced as the deliver stage lands
