@@ -32,6 +32,7 @@ add_compile_options(-Wall -Wextra)
 
 function(brickray_stage name)
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  list(FILTER _src EXCLUDE REGEX "/main\\.cpp$")
   add_library(brickray_${name} STATIC ${_src})
   target_include_directories(brickray_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(brickray_${name} PUBLIC ${ARGN})
@@ -48,9 +49,10 @@ if(BRICKRAY_MPI)
   target_compile_definitions(brickray_composite PUBLIC BRICKRAY_HAVE_MPI=1)
 endif()
 
-file(GLOB _app CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
-add_executable(brickray ${_app})
-target_link_libraries(brickray PRIVATE brickray_read brickray_deliver CLI11::CLI11)
+# The frame and the commands (everything but main) form a library so tests drive whole frames.
+brickray_stage(app brickray_read brickray_deliver)
+add_executable(brickray ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
+target_link_libraries(brickray PRIVATE brickray_app CLI11::CLI11)
 
 if(BRICKRAY_TESTS)
   enable_testing()

@@ -4,7 +4,7 @@ include(GoogleTest)
 
 set(BRICKRAY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real volumes for tests")
 
-foreach(stage core read render composite deliver)
+foreach(stage core read render composite deliver app)
   file(GLOB _t CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   if(_t)
     add_executable(test_${stage} ${_t})

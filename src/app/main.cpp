@@ -1,2 +1,97 @@
-// brickray command line: render, bench, info.
-int main() { return 0; }
+// brickray command line: render, bench, info. Errors become one sentence on stderr and exit 2
+// (usage) or 1 (input/output); internal invariant failures exit 3.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "app/Options.h"
+#include "core/Error.h"
+#include "read/Info.h"
+
+namespace {
+
+void addCommon(CLI::App* c, br::Options& o) {
+  c->add_option("INPUT", o.scene.input, "file or builtin:NAME[:N|:NXxNYxNZ]")->required();
+  c->add_option("--out,-o", o.out, "output image (.png, .jpg)");
+  c->add_option("--size", o.size, "image size WxH (default 1024x933)");
+  c->add_option("--colormap", o.scene.transfer.colormap, "colour-map name or ParaView JSON file");
+  c->add_option("--opacity", o.scene.transfer.opacity, "opacity spec (docs/transfer-function.md)");
+  c->add_option("--range", o.scene.transfer.range, "value range LO:HI (default: the data's)");
+  c->add_option("--view", o.viewFile, "VisIt View3D JSON file");
+  c->add_option("--azimuth", o.azimuth, "degrees about the view up vector");
+  c->add_option("--elevation", o.elevation, "degrees about the horizontal screen axis");
+  c->add_option("--zoom", o.zoom, "multiplies imageZoom");
+  c->add_flag_callback(
+      "--perspective", [&o] { o.perspective = true; }, "perspective projection");
+  c->add_flag_callback(
+      "--ortho", [&o] { o.perspective = false; }, "orthographic projection");
+  c->add_option("--sampling-rate", o.render.samplingRate, "samples per minimum spacing");
+  c->add_option("--opacity-unit", o.render.opacityUnit,
+                "opacity unit distance (default: min spacing)");
+  c->add_flag("--shade", o.render.shade, "gradient shading (Blinn-Phong headlight)");
+  c->add_flag("--jitter", o.render.jitter, "per-pixel jittered lattice offset");
+  c->add_option("--background", o.background, "R,G,B in 0..1 or #rrggbb");
+  c->add_option("--threads", o.threads, "threads per rank (default: all cores)");
+  c->add_option("--bricks-per-rank", o.scene.bricksPerRank, "bricks per rank (k-d split)");
+  c->add_option("--ghost", o.scene.ghost, "ghost layers per brick face");
+  c->add_option("--compositor", o.compositor, "direct-send|binary-swap|radix-k|tree|reduce|auto");
+  c->add_option("--renderer", o.rendererName, "renderer (brickray)");
+  c->add_option("--simd", o.simd, "scalar|native");
+  c->add_option("--ert", o.render.ert, "early ray termination opacity (1 disables)");
+  c->add_option("--empty-skip", o.render.skipEmpty, "macrocell empty-space skipping (1/0)");
+  c->add_option("--io", o.io, "collective|independent");
+  c->add_option("--stats", o.stats, "write stats JSON");
+  c->add_option("--var", o.scene.open.variable, "variable to render");
+  c->add_option("--time", o.scene.open.timeStep, "time step");
+  c->add_flag("--force,-f", o.force, "overwrite output files brickray did not write");
+  c->add_flag("--quiet,-q", o.quiet, "print only errors");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"brickray: data-distributed volume rendering of structured scientific volumes"};
+  app.require_subcommand(1);
+  br::Options o;
+  auto* render = app.add_subcommand("render", "render one image");
+  addCommon(render, o);
+  auto* bench =
+      app.add_subcommand("bench", "the frame-rate protocol: first frame, then N rotating frames");
+  addCommon(bench, o);
+  bench->add_option("--frames", o.frames, "timed frames (default 36)");
+  auto* info = app.add_subcommand("info", "print a volume's metadata");
+  std::string infoInput;
+  br::OpenOptions infoOpen;
+  info->add_option("INPUT", infoInput, "file or builtin:NAME")->required();
+  info->add_option("--var", infoOpen.variable, "variable");
+  info->add_option("--time", infoOpen.timeStep, "time step");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "brickray: " << e.what() << " (see brickray --help)\n";
+    return 2;
+  }
+  try {
+    if (*info) {
+      br::printInfo(infoInput, infoOpen, std::cout);
+      return 0;
+    }
+    br::validate(o);
+    return *render ? br::runRender(o) : br::runBench(o);
+  } catch (const br::UsageError& e) {
+    std::cerr << "brickray: " << e.what() << "\n";
+    return 2;
+  } catch (const br::Error& e) {
+    std::cerr << "brickray: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "brickray: out of memory: the volume or image is too large for this machine\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "brickray: internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -31,10 +31,11 @@ View3D defaultView(const Box3d& b) {
 View3D orbit(const View3D& v, double azimuthDeg, double elevationDeg) {
   View3D o = v;
   Vec3 n = normalize(v.viewNormal), up = normalize(v.viewUp);
-  // Azimuth: rotate about the up vector; elevation: about the horizontal screen axis.
+  // As vtkCamera: Azimuth turns the eye about viewUp; Elevation turns it about -(screen right),
+  // so a positive elevation raises the eye and looks down on the focus.
   n = rotate(n, up, azimuthDeg * kPi / 180);
   Vec3 right = normalize(cross(up, n));
-  n = rotate(n, right, elevationDeg * kPi / 180);
+  n = rotate(n, right, -elevationDeg * kPi / 180);
   up = normalize(cross(n, right));
   o.viewNormal = n;
   o.viewUp = up;
@@ -71,8 +72,10 @@ Camera::Camera(const View3D& v, int w, int h) : width(w), height(h), perspective
   zNear = distance + v.nearPlane;
   zFar = distance + v.farPlane;
   if (perspective) zNear = std::max(zNear, 1e-6 * distance);
-  panX = v.imagePan[0] * w;
-  panY = v.imagePan[1] * h;
+  // VisIt's image-space transform is x' = zoom * x_ndc + 2 * pan * zoom: the pan is a fraction
+  // of the unzoomed view, so on screen it moves by pan * zoom of the viewport.
+  panX = v.imagePan[0] * zoom * w;
+  panY = v.imagePan[1] * zoom * h;
 }
 
 Ray Camera::ray(double x, double y) const {

@@ -3,6 +3,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/Volume.h"
 
@@ -21,6 +22,13 @@ class VolumeSource {
   // scalar type, x fastest, into dst (box.count() * scalarSize(info().type) bytes).
   // Throws InputError when the data cannot be read. Safe to call from one thread at a time.
   virtual void read(const Box3i& box, void* dst) = 0;
+
+  // Short name of the format the values come from ("raw", "bov", "nifti-1 (gzip)", "builtin
+  // marschner-lobb"), for `brickray info` and the stats file.
+  virtual std::string formatName() const { return "unknown"; }
+  // Time of each time step as the input records it (BOV TIME; NIfTI step * pixdim[4], in
+  // seconds); empty when the input records none. VolumeInfo has no field for it.
+  virtual std::vector<double> timeValues() const { return {}; }
 };
 
 // Opens a file or a builtin:NAME[:N|:NXxNYxNZ] volume, choosing the reader by name from the

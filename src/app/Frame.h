@@ -1,0 +1,64 @@
+// One frame top to bottom: read (once), render, composite, with the stage timers of DESIGN.md
+// section 7. Start reading the code here.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/Camera.h"
+#include "core/Communicator.h"
+#include "core/Decomposition.h"
+#include "core/Image.h"
+#include "core/TransferFunction.h"
+#include "read/VolumeSource.h"
+#include "render/Brick.h"
+#include "render/MacrocellGrid.h"
+#include "render/RenderSettings.h"
+
+namespace br {
+
+struct SceneOptions {
+  std::string input;
+  OpenOptions open;
+  TransferFunctionSpec transfer;
+  int bricksPerRank = 1;
+  int ghost = 1;
+  Vec3 axisScales{1, 1, 1};  // View3D axis3DScales: scale world x, y, z
+};
+
+// What lives across frames: this rank's bricks, their macrocells and the classification inputs.
+struct Scene {
+  std::string input;
+  VolumeInfo info;  // world coordinates with the axis scales applied
+  Decomposition decomposition;
+  std::vector<Brick> bricks;  // this rank's bricks (all of them in one process)
+  std::vector<MacrocellGrid> cells;
+  TransferFunction transfer;
+  double lo = 0, hi = 1;  // value range mapped onto the transfer function
+  bool hasValues = true;  // false when every value is NaN: nothing to draw
+  double readSeconds = 0;
+};
+
+// Opens o.input and reads this rank's bricks (+ ghosts) from it.
+Scene loadScene(const SceneOptions& o, Communicator& comm);
+// The same from a source already open (tests hand in volumes made in memory).
+Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm);
+
+struct StageTimes {
+  double metadata = 0, overhead = 0, render = 0, composite = 0, other = 0, total = 0;
+};
+
+struct Frame {
+  Image image;                         // premultiplied; the background is applied at delivery
+  std::vector<PartialImage> partials;  // one per brick, kept to reuse their buffers
+  StageTimes times;
+  uint64_t samples = 0;
+};
+
+// Renders one frame of the scene from `view`. Pass the same Frame back each time so buffers are
+// reused between frames.
+void renderFrame(Scene& scene, const View3D& view, int width, int height,
+                 const RenderSettings& settings, Frame& frame);
+
+}  // namespace br

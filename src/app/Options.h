@@ -1,0 +1,39 @@
+// Parsed command-line options shared by render and bench (DESIGN.md section 6).
+#pragma once
+#include <array>
+#include <optional>
+#include <string>
+
+#include "app/Frame.h"
+#include "render/RenderSettings.h"
+
+namespace br {
+
+struct Options {
+  SceneOptions scene;
+  RenderSettings render;
+  std::string out = "brickray.png";
+  std::string size = "1024x933";
+  int width = 1024, height = 933;
+  std::string viewFile;
+  double azimuth = 0, elevation = 0, zoom = 1;
+  std::optional<bool> perspective;  // unset: the view's own (default perspective)
+  std::string background = "0,0,0";
+  std::array<float, 3> backgroundRgb{0, 0, 0};
+  int threads = 0;  // 0: every core
+  std::string compositor = "auto", rendererName = "brickray", simd = "native", io = "collective";
+  std::string stats;
+  int frames = 36;
+  bool force = false;
+  bool quiet = false;
+};
+
+// Checks option values that CLI11 cannot (sizes, names); throws UsageError.
+void validate(Options& o);
+// The view of the frame: the view file or VisIt's default for the volume, then the flags.
+View3D initialView(const Options& o, const Scene& s);
+
+int runRender(Options& o);
+int runBench(Options& o);
+
+}  // namespace br

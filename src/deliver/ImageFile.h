@@ -1,0 +1,26 @@
+// Writing the final image to PNG or JPEG (and reading PNGs back for tests and image comparison).
+#pragma once
+#include <array>
+#include <string>
+
+#include "core/Image.h"
+
+namespace br {
+
+// Applies the background once (out = C + (1 - A) * bg, C premultiplied), rounds to 8 bits and
+// writes an opaque RGB PNG or JPEG chosen by the extension (.png, .jpg, .jpeg, any case; else
+// UsageError). The file is written to a temporary file in the same folder and renamed into
+// place, so a failed write never leaves a partial file. An existing file is replaced only when
+// `force` is set or brickray wrote it (PNG tEXt Software=brickray, JPEG COM "brickray"); a
+// folder is never replaced. Failures throw OutputError.
+void writeImage(const Image& img, const std::array<float, 3>& background, const std::string& path,
+                bool force);
+
+// Reads any PNG as premultiplied float RGBA (alpha 1 where the file has none). InputError on
+// failure.
+Image readPng(const std::string& path);
+
+// True when `path` is a PNG or JPEG that carries brickray's mark.
+bool writtenByBrickray(const std::string& path);
+
+}  // namespace br

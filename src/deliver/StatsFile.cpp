@@ -1,0 +1,78 @@
+#include "deliver/StatsFile.h"
+
+#include <sys/resource.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/Error.h"
+
+namespace br {
+
+double peakRssBytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) * 1024.0;  // Linux reports kilobytes
+}
+
+void writeStats(const RunStats& s, const std::string& path, bool force) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw OutputError("cannot write the stats file " + path + ": it is a directory");
+  if (fs::exists(path, ec) && !force) {
+    std::ifstream in(path);
+    nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
+    if (old.is_discarded() || !old.is_object() || old.value("generator", "") != "brickray")
+      throw OutputError("the stats file " + path +
+                        " exists and was not written by brickray; pass --force to overwrite it");
+  }
+  nlohmann::json j;
+  j["schema"] = 1;
+  j["generator"] = "brickray";
+  j["input"] = s.input;
+  j["dims"] = {s.dims.x, s.dims.y, s.dims.z};
+  j["type"] = s.type;
+  j["image"] = {s.width, s.height};
+  j["ranks"] = s.ranks;
+  j["threads_per_rank"] = s.threadsPerRank;
+  j["bricks"] = s.bricks;
+  j["renderer"] = s.renderer;
+  j["compositor"] = s.compositor;
+  j["simd"] = s.simd;
+  j["frames"] = s.frames;
+  j["first_frame_s"] = s.firstFrame;
+  j["mean_frame_s"] = s.meanFrame;
+  j["median_frame_s"] = s.medianFrame;
+  j["fps"] = s.fps;
+  j["samples_per_frame"] = s.samplesPerFrame;
+  j["samples_per_s"] = s.samplesPerSecond;
+  j["read_s"] = s.readSeconds;
+  j["stages_mean_s"] = {{"metadata", s.metadata},
+                        {"overhead", s.overhead},
+                        {"render", s.render},
+                        {"composite", s.composite},
+                        {"other", s.other}};
+  j["composite_bytes_sent_max"] = s.compositeBytesSentMax;
+  j["composite_bytes_sent_total"] = s.compositeBytesSentTotal;
+  j["peak_rss_bytes_max"] = s.peakRssMax;
+  j["peak_rss_bytes_sum"] = s.peakRssSum;
+  j["frame_s"] = s.frameSeconds;
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << j.dump(2) << "\n";
+    if (!out) {
+      fs::remove(tmp, ec);
+      throw OutputError("cannot write the stats file " + path);
+    }
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw OutputError("cannot write the stats file " + path + ": " + ec.message());
+  }
+}
+
+}  // namespace br

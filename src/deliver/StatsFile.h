@@ -1,0 +1,28 @@
+// The --stats JSON file of DESIGN.md section 7.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/Vec.h"
+
+namespace br {
+
+struct RunStats {
+  std::string input, type, renderer = "brickray", compositor = "local", simd;
+  Vec3i dims;
+  int width = 0, height = 0, ranks = 1, threadsPerRank = 1, bricks = 1, frames = 1;
+  double firstFrame = 0, meanFrame = 0, medianFrame = 0, fps = 0;
+  double samplesPerFrame = 0, samplesPerSecond = 0, readSeconds = 0;
+  double metadata = 0, overhead = 0, render = 0, composite = 0, other = 0;  // means over frames
+  double compositeBytesSentMax = 0, compositeBytesSentTotal = 0;
+  double peakRssMax = 0, peakRssSum = 0;
+  std::vector<double> frameSeconds;  // every timed frame, for whoever wants the distribution
+};
+
+// Writes the stats file; refuses to replace a file brickray did not write unless `force`.
+void writeStats(const RunStats& s, const std::string& path, bool force);
+// Peak resident set size of this process in bytes (getrusage).
+double peakRssBytes();
+
+}  // namespace br

@@ -1,0 +1,215 @@
+// VisIt "brick of values" headers: `KEY: value` lines describing one raw brick of one
+// variable. Defaults and spacing follow VisIt's avtBOVFileFormat: nodal unless CENTERING says
+// zonal, BRICK_ORIGIN 0 0 0, BRICK_SIZE 1 1 1 (the whole brick, so spacing = BRICK_SIZE / n for
+// zonal and / (n - 1) for nodal values), BYTE_OFFSET 0. Anything that VisIt would read into a
+// different grid than ours (bricklets, several components) is refused rather than misread.
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "core/Error.h"
+#include "read/ByteFile.h"
+#include "read/Parse.h"
+#include "read/Readers.h"
+
+namespace br {
+
+namespace {
+
+// VisIt's names, the sized ones of newer VisIt and our own scalar names.
+std::optional<ScalarType> parseBovFormat(const std::string& word) {
+  static const std::map<std::string, ScalarType> names = {
+      {"BYTE", ScalarType::UInt8},     {"CHAR", ScalarType::UInt8},
+      {"UCHAR", ScalarType::UInt8},    {"UINT8", ScalarType::UInt8},
+      {"INT8", ScalarType::Int8},      {"SHORT", ScalarType::Int16},
+      {"INT16", ScalarType::Int16},    {"USHORT", ScalarType::UInt16},
+      {"UINT16", ScalarType::UInt16},  {"INT", ScalarType::Int32},
+      {"INT32", ScalarType::Int32},    {"UINT", ScalarType::UInt32},
+      {"UINT32", ScalarType::UInt32},  {"FLOAT", ScalarType::Float32},
+      {"REAL", ScalarType::Float32},   {"FLOAT32", ScalarType::Float32},
+      {"DOUBLE", ScalarType::Float64}, {"FLOAT64", ScalarType::Float64},
+  };
+  auto it = names.find(upperCase(word));
+  if (it == names.end()) return std::nullopt;
+  return it->second;
+}
+
+class BovHeader {
+ public:
+  explicit BovHeader(const std::string& path) : path_(path) {
+    PlainFile exists(path);  // clear message for a missing file or a folder
+    std::ifstream in(path);
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      std::string t = trim(line);
+      if (t.empty() || t[0] == '#') continue;  // VisIt's comments take whole lines
+      size_t colon = t.find(':');
+      if (colon == std::string::npos)
+        fail("line " + std::to_string(number) + " ('" + t + "') is not KEY: value");
+      std::string key = upperCase(trim(t.substr(0, colon)));
+      if (keys_.count(key)) fail("it gives " + key + " twice");
+      keys_[key] = trim(t.substr(colon + 1));
+    }
+    if (in.bad()) fail("it could not be read");
+  }
+
+  [[noreturn]] void fail(const std::string& why) const {
+    throw InputError("The BOV header '" + path_ + "' cannot be used: " + why + ".");
+  }
+  const std::string* find(const std::string& key) const {
+    auto it = keys_.find(key);
+    return it == keys_.end() ? nullptr : &it->second;
+  }
+  const std::string& require(const std::string& key) const {
+    const std::string* v = find(key);
+    if (!v || v->empty()) fail("it has no " + key + " line");
+    return *v;
+  }
+  // Three numbers; `positive` also refuses zero and negative ones.
+  Vec3 triple(const std::string& key, Vec3 fallback, bool positive) const {
+    const std::string* v = find(key);
+    if (!v) return fallback;
+    auto words = splitWords(*v);
+    Vec3 r;
+    for (int a = 0; a < 3; ++a) {
+      auto d = words.size() == 3 ? parseDouble(words[a]) : std::nullopt;
+      if (!d || (positive && *d <= 0))
+        fail(key + " is '" + *v + "' but must be three " + (positive ? "positive " : "") +
+             "numbers");
+      r[a] = *d;
+    }
+    return r;
+  }
+
+ private:
+  std::string path_;
+  std::map<std::string, std::string> keys_;
+};
+
+class BovSource final : public VolumeSource {
+ public:
+  BovSource(std::unique_ptr<PlainFile> data, const VolumeInfo& info, const ArrayLayout& layout,
+            std::vector<double> time)
+      : data_(std::move(data)), info_(info), layout_(layout), time_(std::move(time)) {}
+  const VolumeInfo& info() const override { return info_; }
+  std::string formatName() const override { return "bov"; }
+  std::vector<double> timeValues() const override { return time_; }
+  void read(const Box3i& box, void* dst) override { readBox(*data_, layout_, box, dst); }
+
+ private:
+  std::unique_ptr<PlainFile> data_;
+  VolumeInfo info_;
+  ArrayLayout layout_;
+  std::vector<double> time_;
+};
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions&) {
+  BovHeader h(path);
+  VolumeInfo info;
+
+  // Refuse what would change the grid or the meaning of the values.
+  if (const std::string* c = h.find("DATA_COMPONENTS"); c && *c != "1")
+    h.fail("DATA_COMPONENTS is " + *c + ", but brickray reads one scalar per value");
+  if (h.find("DATA_BRICKLETS"))
+    h.fail("it splits the data into DATA_BRICKLETS, which brickray does not read");
+
+  auto sizeWords = splitWords(h.require("DATA_SIZE"));
+  for (int a = 0; a < 3; ++a) {
+    auto n = sizeWords.size() == 3 ? parseInt64(sizeWords[a]) : std::nullopt;
+    if (!n || *n < 1)
+      h.fail("DATA_SIZE is '" + h.require("DATA_SIZE") + "' but must be three positive integers");
+    info.dims[a] = *n;
+  }
+  auto type = parseBovFormat(h.require("DATA_FORMAT"));
+  if (!type)
+    h.fail("DATA_FORMAT '" + h.require("DATA_FORMAT") +
+           "' is not one of BYTE, SHORT, INT, FLOAT, DOUBLE (or INT8, UINT8, INT16, UINT16, "
+           "INT32, UINT32, FLOAT32, FLOAT64)");
+  info.type = *type;
+
+  info.centering = Centering::Nodal;  // VisIt's default
+  if (const std::string* c = h.find("CENTERING")) {
+    std::string u = upperCase(*c);
+    if (u == "ZONAL")
+      info.centering = Centering::Zonal;
+    else if (u != "NODAL")
+      h.fail("CENTERING is '" + *c + "' but must be ZONAL or NODAL");
+  }
+  bool bigEndian = false;  // VisIt reads undeclared data in the machine's order: little here
+  if (const std::string* e = h.find("DATA_ENDIAN")) {
+    std::string u = upperCase(*e);
+    if (u != "LITTLE" && u != "BIG")
+      h.fail("DATA_ENDIAN is '" + *e + "' but must be LITTLE or BIG");
+    bigEndian = u == "BIG";
+  }
+  info.origin = h.triple("BRICK_ORIGIN", Vec3{0, 0, 0}, false);
+  const Vec3 size = h.triple("BRICK_SIZE", Vec3{1, 1, 1}, true);
+  for (int a = 0; a < 3; ++a) {
+    // VisIt spreads n+1 nodes (zonal) or n nodes (nodal) over BRICK_SIZE. A nodal axis with one
+    // value has no extent to divide, so it keeps BRICK_SIZE as its spacing.
+    int64_t steps = info.centering == Centering::Zonal ? info.dims[a] : info.dims[a] - 1;
+    info.spacing[a] = size[a] / double(steps > 0 ? steps : 1);
+  }
+  int64_t offset = 0;
+  if (const std::string* o = h.find("BYTE_OFFSET")) {
+    auto v = parseInt64(*o);
+    if (!v || *v < 0) h.fail("BYTE_OFFSET is '" + *o + "' but must be a non-negative integer");
+    offset = *v;
+  }
+  std::vector<double> time;
+  if (const std::string* t = h.find("TIME")) {
+    auto v = parseDouble(*t);
+    if (!v) h.fail("TIME is '" + *t + "' but must be a number");
+    time = {*v};
+  }
+  if (const std::string* v = h.find("VARIABLE")) {
+    std::string name = *v;
+    if (name.size() >= 2 && name.front() == '"' && name.back() == '"')
+      name = name.substr(1, name.size() - 2);
+    if (!name.empty()) info.variable = name;
+  } else {
+    info.variable = "var";  // VisIt's name for an unnamed BOV variable
+  }
+  info.variables = {info.variable};
+
+  // BYTE data with a value range maps 0..255 onto it, as VisIt's byte-to-float transform does.
+  const std::string* lo =
+      h.find("VARIABLE_MIN") ? h.find("VARIABLE_MIN") : h.find("VARIABLE_PALETTE_MIN");
+  const std::string* hi =
+      h.find("VARIABLE_MAX") ? h.find("VARIABLE_MAX") : h.find("VARIABLE_PALETTE_MAX");
+  if (info.type == ScalarType::UInt8 && (lo || hi)) {
+    auto l = lo ? parseDouble(*lo) : std::optional<double>(0.0);
+    auto u = hi ? parseDouble(*hi) : std::optional<double>(1.0);
+    if (!l || !u) h.fail("VARIABLE_MIN and VARIABLE_MAX must be numbers");
+    info.valueScale = (*u - *l) / 255.0;
+    info.valueOffset = *l;
+  }
+
+  const std::string& dataName = h.require("DATA_FILE");
+  const std::string dataPath = dataName[0] == '/' ? dataName : parentFolder(path) + dataName;
+  // Name the header in the message when its data file is missing, the usual mistake.
+  struct stat st {};
+  if (::stat(dataPath.c_str(), &st) != 0)
+    h.fail("its DATA_FILE '" + dataPath + "' cannot be opened (" + std::strerror(errno) + ")");
+  auto data = std::make_unique<PlainFile>(dataPath);
+  auto need = checkedBytes(info.dims, int64_t(scalarSize(info.type)));
+  if (!need || *need > INT64_MAX - offset)
+    h.fail("DATA_SIZE " + dimsText(info.dims) + " is too large for a 64-bit byte count");
+  if (data->size() < offset + *need)
+    h.fail("its DATA_FILE '" + dataPath + "' has " + std::to_string(data->size()) +
+           " bytes, but BYTE_OFFSET " + std::to_string(offset) + " plus " + dimsText(info.dims) +
+           " " + scalarName(info.type) + " values need " + std::to_string(offset + *need));
+  ArrayLayout layout{offset, info.dims, scalarSize(info.type), bigEndian == hostIsLittleEndian()};
+  return std::make_unique<BovSource>(std::move(data), info, layout, std::move(time));
+}
+
+}  // namespace br

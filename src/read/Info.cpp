@@ -1,0 +1,115 @@
+#include "read/Info.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <type_traits>
+#include <vector>
+
+#include "read/Parse.h"
+
+namespace br {
+
+namespace {
+
+// Calls f with a value of the C++ type that stores t.
+template <typename F>
+void withScalarType(ScalarType t, F&& f) {
+  switch (t) {
+    case ScalarType::UInt8:
+      return f(uint8_t{});
+    case ScalarType::Int8:
+      return f(int8_t{});
+    case ScalarType::UInt16:
+      return f(uint16_t{});
+    case ScalarType::Int16:
+      return f(int16_t{});
+    case ScalarType::UInt32:
+      return f(uint32_t{});
+    case ScalarType::Int32:
+      return f(int32_t{});
+    case ScalarType::Float32:
+      return f(float{});
+    case ScalarType::Float64:
+      return f(double{});
+  }
+}
+
+std::string numbers(const Vec3& v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v.x << " " << v.y << " " << v.z;
+  return os.str();
+}
+
+}  // namespace
+
+std::pair<double, double> valueRange(VolumeSource& source, int64_t slabBytes) {
+  const VolumeInfo& info = source.info();
+  const int64_t sliceValues = info.dims.x * info.dims.y;
+  const int64_t sliceBytes = sliceValues * int64_t(scalarSize(info.type));
+  const int64_t slabSlices =
+      std::clamp<int64_t>(slabBytes / std::max<int64_t>(sliceBytes, 1), 1, info.dims.z);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  bool any = false;
+  withScalarType(info.type, [&](auto zero) {
+    using T = decltype(zero);
+    std::vector<T> slab(size_t(slabSlices * sliceValues));
+    for (int64_t z = 0; z < info.dims.z; z += slabSlices) {
+      const Box3i box{{0, 0, z}, {info.dims.x, info.dims.y, std::min(z + slabSlices, info.dims.z)}};
+      source.read(box, slab.data());
+      const int64_t n = box.count();
+      for (int64_t i = 0; i < n; ++i) {
+        const T v = slab[size_t(i)];
+        if constexpr (std::is_floating_point_v<T>)
+          if (std::isnan(v)) continue;
+        lo = std::min(lo, double(v));
+        hi = std::max(hi, double(v));
+        any = true;
+      }
+    }
+  });
+  if (!any) return {std::nan(""), std::nan("")};
+  // A negative scale swaps the ends.
+  double a = lo * info.valueScale + info.valueOffset, b = hi * info.valueScale + info.valueOffset;
+  return {std::min(a, b), std::max(a, b)};
+}
+
+void printInfo(const std::string& input, const OpenOptions& opts, std::ostream& out) {
+  auto source = openVolume(input, opts);
+  const VolumeInfo& info = source->info();
+  const Box3d domain = info.domain();
+  std::string variables;
+  for (const auto& v : info.variables) variables += (variables.empty() ? "" : " ") + v;
+
+  std::ostringstream os;
+  os.precision(10);
+  os << "input: " << input << "\n";
+  os << "format: " << source->formatName() << "\n";
+  os << "dims: " << dimsText(info.dims) << "\n";
+  os << "values: " << info.dims.product() << "\n";
+  os << "type: " << scalarName(info.type) << "\n";
+  os << "centering: " << centeringName(info.centering) << "\n";
+  os << "origin: " << numbers(info.origin) << "\n";
+  os << "spacing: " << numbers(info.spacing) << "\n";
+  os << "domain: " << numbers(domain.lo) << " to " << numbers(domain.hi) << "\n";
+  os << "variable: " << info.variable << "\n";
+  os << "variables: " << variables << "\n";
+  os << "time steps: " << info.timeSteps << "\n";
+  os << "time step: " << info.timeStep << "\n";
+  const auto times = source->timeValues();
+  if (size_t(info.timeStep) < times.size()) os << "time: " << times[size_t(info.timeStep)] << "\n";
+  if (info.valueScale != 1.0 || info.valueOffset != 0.0) {
+    os << "value scale: " << info.valueScale << "\n";
+    os << "value offset: " << info.valueOffset << "\n";
+  }
+  const auto [lo, hi] = valueRange(*source);
+  if (std::isnan(lo))
+    os << "range: none (all values are NaN)\n";
+  else
+    os << "range: " << lo << " " << hi << "\n";
+  out << os.str();
+}
+
+}  // namespace br

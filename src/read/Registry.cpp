@@ -1,0 +1,86 @@
+// openVolume: chooses a reader by name (builtin: prefix, then file extension), as IceT's
+// select.c chooses a compositor, and applies the options every reader shares.
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "core/Error.h"
+#include "read/Builtin.h"
+#include "read/Parse.h"
+#include "read/Readers.h"
+
+namespace br {
+
+namespace {
+
+struct Format {
+  const char* name;
+  bool (*matches)(const std::string& input);
+  std::unique_ptr<VolumeSource> (*open)(const std::string& input, const OpenOptions& options);
+};
+
+bool isBuiltin(const std::string& s) {
+  return s.rfind("builtin:", 0) == 0;
+}
+bool isRaw(const std::string& s) {
+  return endsWithNoCase(s, ".raw");
+}
+bool isBov(const std::string& s) {
+  return endsWithNoCase(s, ".bov");
+}
+bool isNifti(const std::string& s) {
+  return endsWithNoCase(s, ".nii") || endsWithNoCase(s, ".nii.gz");
+}
+
+// Order matters only for the builtin prefix, which wins over any extension.
+constexpr Format kFormats[] = {
+    {"builtin", isBuiltin, openBuiltin},
+    {"raw", isRaw, openRaw},
+    {"bov", isBov, openBov},
+    {"nifti", isNifti, openNifti},
+};
+
+}  // namespace
+
+void checkOptions(const VolumeInfo& info, const OpenOptions& options, const std::string& input) {
+  if (!options.variable.empty()) {
+    bool found = false;
+    std::string all;
+    for (const auto& v : info.variables) {
+      found = found || v == options.variable;
+      all += (all.empty() ? "" : ", ") + v;
+    }
+    if (!found)
+      throw UsageError("'" + input + "' has no variable '" + options.variable + "'; it has " + all +
+                       ".");
+  }
+  if (options.timeStep < 0 || options.timeStep >= info.timeSteps) {
+    const std::string steps = info.timeSteps == 1
+                                  ? "1 time step (0)"
+                                  : std::to_string(info.timeSteps) + " time steps (0 to " +
+                                        std::to_string(info.timeSteps - 1) + ")";
+    throw UsageError("'" + input + "' has " + steps + ", so time step " +
+                     std::to_string(options.timeStep) + " does not exist.");
+  }
+}
+
+std::unique_ptr<VolumeSource> openVolume(const std::string& input, const OpenOptions& options) {
+  if (input.empty()) throw UsageError("No input was given: name a volume file or builtin:NAME.");
+  for (const Format& f : kFormats) {
+    if (!f.matches(input)) continue;
+    auto source = f.open(input, options);
+    checkOptions(source->info(), options, input);
+    return source;
+  }
+  // Say that the file is missing before saying that its name is not understood.
+  struct stat st {};
+  if (::stat(input.c_str(), &st) != 0)
+    throw InputError("Cannot open '" + input + "': " + std::strerror(errno) + ".");
+  throw InputError("'" + input +
+                   "' is not a format brickray reads: name a .raw (name_XxYxZ_type.raw), .bov, "
+                   ".nii or .nii.gz file, or builtin:NAME with NAME one of " +
+                   builtinNames() + ".");
+}
+
+}  // namespace br

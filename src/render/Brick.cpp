@@ -1,0 +1,59 @@
+#include "render/Brick.h"
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace br {
+namespace {
+template <typename T>
+void scan(const T* v, size_t n, double& lo, double& hi, bool& any) {
+  double l = std::numeric_limits<double>::infinity(), h = -l;
+  for (size_t i = 0; i < n; ++i) {
+    double x = double(v[i]);
+    if (x < l) l = x;
+    if (x > h) h = x;
+  }
+  any = l <= h;  // false when every value is NaN (comparisons with NaN fail)
+  lo = l, hi = h;
+}
+}  // namespace
+
+void computeValueRange(Brick& b, const VolumeInfo& info) {
+  size_t n = size_t(b.stored.count());
+  double lo = 0, hi = 0;
+  bool any = false;
+  const void* p = b.data.data();
+  switch (b.type) {
+    case ScalarType::UInt8:
+      scan(static_cast<const uint8_t*>(p), n, lo, hi, any);
+      break;
+    case ScalarType::Int8:
+      scan(static_cast<const int8_t*>(p), n, lo, hi, any);
+      break;
+    case ScalarType::UInt16:
+      scan(static_cast<const uint16_t*>(p), n, lo, hi, any);
+      break;
+    case ScalarType::Int16:
+      scan(static_cast<const int16_t*>(p), n, lo, hi, any);
+      break;
+    case ScalarType::UInt32:
+      scan(static_cast<const uint32_t*>(p), n, lo, hi, any);
+      break;
+    case ScalarType::Int32:
+      scan(static_cast<const int32_t*>(p), n, lo, hi, any);
+      break;
+    case ScalarType::Float32:
+      scan(static_cast<const float*>(p), n, lo, hi, any);
+      break;
+    case ScalarType::Float64:
+      scan(static_cast<const double*>(p), n, lo, hi, any);
+      break;
+  }
+  double a = lo * info.valueScale + info.valueOffset, c = hi * info.valueScale + info.valueOffset;
+  b.minValue = std::fmin(a, c);
+  b.maxValue = std::fmax(a, c);
+  b.hasValues = any;
+}
+
+}  // namespace br

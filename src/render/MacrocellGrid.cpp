@@ -1,0 +1,115 @@
+#include "render/MacrocellGrid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/TransferFunction.h"
+
+namespace br {
+namespace {
+template <typename T>
+void cellRange(const T* v, const Brick& b, const Box3i& values, float& lo, float& hi) {
+  Vec3i s = b.stored.size();
+  float l = std::numeric_limits<float>::infinity(), h = -l;
+  for (int64_t z = values.lo.z; z < values.hi.z; ++z)
+    for (int64_t y = values.lo.y; y < values.hi.y; ++y) {
+      const T* row = v + ((z - b.stored.lo.z) * s.y + (y - b.stored.lo.y)) * s.x - b.stored.lo.x;
+      for (int64_t x = values.lo.x; x < values.hi.x; ++x) {
+        float f = float(row[x]);
+        l = std::fmin(l, f);
+        h = std::fmax(h, f);
+      }
+    }
+  lo = l, hi = h;
+}
+}  // namespace
+
+MacrocellGrid::MacrocellGrid(const Brick& b, const VolumeInfo&) {
+  constexpr int M = kCellsPerMacrocell;
+  Vec3i n = b.owned.size();
+  for (int a = 0; a < 3; ++a) counts[a] = (n[a] + M - 1) / M;
+  size_t total = size_t(counts.product());
+  minV.resize(total);
+  maxV.resize(total);
+  active.assign(total, 1);
+  size_t i = 0;
+  for (int64_t mz = 0; mz < counts.z; ++mz)
+    for (int64_t my = 0; my < counts.y; ++my)
+      for (int64_t mx = 0; mx < counts.x; ++mx, ++i) {
+        // Samples in cells [c0, c1) read values c0-1 .. c1 (zonal) or c0 .. c1 (nodal); one more
+        // layer each side keeps the bound conservative against rounding of sample positions.
+        Box3i v;
+        int64_t m[3] = {mx, my, mz};
+        for (int a = 0; a < 3; ++a) {
+          int64_t c0 = b.owned.lo[a] + m[a] * M, c1 = std::min(c0 + M, b.owned.hi[a]);
+          v.lo[a] = std::max(c0 - 1, b.stored.lo[a]);
+          v.hi[a] = std::min(c1 + 2, b.stored.hi[a]);
+        }
+        const void* p = b.data.data();
+        float lo = 0, hi = 0;
+        switch (b.type) {
+          case ScalarType::UInt8:
+            cellRange(static_cast<const uint8_t*>(p), b, v, lo, hi);
+            break;
+          case ScalarType::Int8:
+            cellRange(static_cast<const int8_t*>(p), b, v, lo, hi);
+            break;
+          case ScalarType::UInt16:
+            cellRange(static_cast<const uint16_t*>(p), b, v, lo, hi);
+            break;
+          case ScalarType::Int16:
+            cellRange(static_cast<const int16_t*>(p), b, v, lo, hi);
+            break;
+          case ScalarType::UInt32:
+            cellRange(static_cast<const uint32_t*>(p), b, v, lo, hi);
+            break;
+          case ScalarType::Int32:
+            cellRange(static_cast<const int32_t*>(p), b, v, lo, hi);
+            break;
+          case ScalarType::Float32:
+            cellRange(static_cast<const float*>(p), b, v, lo, hi);
+            break;
+          case ScalarType::Float64:
+            cellRange(static_cast<const double*>(p), b, v, lo, hi);
+            break;
+        }
+        minV[i] = lo;
+        maxV[i] = hi;
+      }
+}
+
+void MacrocellGrid::classify(float uScale, float uBias, const OpacityRangeQuery& q) {
+  constexpr int N = TransferFunction::kSize;
+  for (size_t i = 0; i < active.size(); ++i) {
+    if (!(minV[i] <= maxV[i])) {  // only NaN inside: NaN samples are transparent
+      active[i] = 0;
+      continue;
+    }
+    float a = minV[i] * uScale + uBias, b = maxV[i] * uScale + uBias;
+    float u0 = std::clamp(std::fmin(a, b), 0.0f, 1.0f),
+          u1 = std::clamp(std::fmax(a, b), 0.0f, 1.0f);
+    // The kernel interpolates entries floor(u*(N-1)) and the next one; widen by one entry.
+    int j0 = std::max(int(std::floor(u0 * (N - 1))) - 1, 0);
+    int j1 = std::min(int(std::floor(u1 * (N - 1))) + 2, N - 1);
+    active[i] = q.max(j0, j1) > 0.0f ? 1 : 0;
+  }
+}
+
+OpacityRangeQuery::OpacityRangeQuery(const std::vector<float>& alpha) {
+  levels.push_back(alpha);
+  for (size_t w = 1; 2 * w <= alpha.size(); w *= 2) {
+    const auto& prev = levels.back();
+    std::vector<float> next(alpha.size() - 2 * w + 1);
+    for (size_t i = 0; i < next.size(); ++i) next[i] = std::max(prev[i], prev[i + w]);
+    levels.push_back(std::move(next));
+  }
+}
+
+float OpacityRangeQuery::max(int lo, int hi) const {
+  int len = hi - lo + 1, k = 0;
+  while ((2 << k) <= len) ++k;
+  return std::max(levels[size_t(k)][size_t(lo)], levels[size_t(k)][size_t(hi - (1 << k) + 1)]);
+}
+
+}  // namespace br

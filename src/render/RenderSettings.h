@@ -1,0 +1,23 @@
+// The ray caster's settings; every algorithm takes them as arguments (no global state).
+#pragma once
+
+namespace br {
+
+enum class SimdMode { Native, Scalar };
+
+struct RenderSettings {
+  double samplingRate = 1.0;  // samples per minimum spacing
+  double opacityUnit = 0.0;   // Delta t_ref; 0 means the minimum spacing
+  double ert = 0.99;          // early ray termination threshold; >= 1 disables it
+  bool shade = false;
+  bool jitter = false;    // per-pixel lattice offset phi from a hash of the pixel
+  bool skipEmpty = true;  // macrocell empty-space skipping (never changes the image)
+  SimdMode simd = SimdMode::Native;
+  // Lighting (VisIt's defaults), used when shade is on.
+  float ambient = 0.4f, diffuse = 0.75f, specular = 0.0f, specularPower = 15.0f;
+  // Testing only: sample each brick from its own entry point instead of the global lattice.
+  // This is the seam the global lattice exists to prevent; the negative test uses it.
+  bool localLattice = false;
+};
+
+}  // namespace br

@@ -1,0 +1,39 @@
+// openVolume's choice of reader by name and its errors for inputs no reader takes.
+#include "read/TestUtil.h"
+
+namespace br::test {
+namespace {
+
+TEST(Registry, ChoosesTheReaderByName) {
+  TempDir dir;
+  writeValues(dir.file("a_2x2x2_uint8.RAW"), std::vector<uint8_t>(8, 3));  // any case
+  EXPECT_EQ(openVolume(dir.file("a_2x2x2_uint8.RAW"))->formatName(), "raw");
+  EXPECT_EQ(openVolume("builtin:shells:4")->formatName(), "builtin shells");
+}
+
+TEST(Registry, RefusesEmptyMissingAndUnknownInputs) {
+  TempDir dir;
+  EXPECT_TRUE(throwsWith<UsageError>([] { openVolume(""); }, {"No input"}));
+  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("scan.vti")); },
+                                     {"Cannot open", "scan.vti", "No such file"}));
+  writeText(dir.file("scan.vti"), "<VTKFile/>");
+  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("scan.vti")); },
+                                     {"scan.vti", "not a format brickray reads", ".bov"}));
+}
+
+TEST(Registry, SingleStepInputsRefuseOtherTimeStepsAndVariables) {
+  EXPECT_TRUE(throwsWith<UsageError>(
+      [] {
+        openVolume("builtin:noise:4", {"", 1});
+      },
+      {"builtin:noise:4", "1 time step (0)", "time step 1"}));
+  EXPECT_TRUE(throwsWith<UsageError>(
+      [] {
+        openVolume("builtin:noise:4", {"rho", 0});
+      },
+      {"no variable 'rho'", "it has value"}));
+  EXPECT_NO_THROW(openVolume("builtin:noise:4", {"value", 0}));
+}
+
+}  // namespace
+}  // namespace br::test
