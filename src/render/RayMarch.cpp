@@ -19,7 +19,7 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 #if HWY_TARGET == HWY_SCALAR
-constexpr bool kPairGathers = false;
+constexpr bool kPairGathers = true;
 template <class D, class VI>
 HWY_INLINE void GatherPairs(D, const float*, VI, hn::Vec<D>&, hn::Vec<D>&) {}
 #else
@@ -125,12 +125,16 @@ HWY_INLINE V Sample(D d, const MarchParams& p, V x, V y, V z) {
   return hn::MulAdd(f[2], hn::Sub(c1, c0), c0);
 }
 
-// Classifies and blends samples k0 .. k0+n-1 of one ray into (C, A). Returns false once the
-// ray is terminated.
+// Classified samples of a run along one ray: premultiplied colour and 1 - alpha per sample.
+struct Run {
+  static constexpr size_t kMax = 2 * 64;  // two vectors of the widest target
+  HWY_ALIGN float r[kMax], g[kMax], b[kMax], clear[kMax];
+};
+
+// Classifies samples k0 .. k0+Lanes-1 of one ray into run slots [at, at + Lanes).
 template <typename T, bool kShade, class D>
-HWY_INLINE bool March(D d, const MarchParams& p, int64_t k0, size_t n, double phi,
-                      const float ax[3], const float bx[3], const float lightDir[3], float rgba[4],
-                      uint64_t& samples) {
+HWY_INLINE void Classify(D d, const MarchParams& p, int64_t k0, double phi, const float ax[3],
+                         const float bx[3], const float lightDir[3], Run& run, size_t at) {
   using V = hn::Vec<D>;
   const hn::RebindToSigned<D> di;
   const float dtf = float(p.dt);
@@ -200,25 +204,32 @@ HWY_INLINE bool March(D d, const MarchParams& p, int64_t k0, size_t n, double ph
     }
     for (int c = 0; c < 3; ++c) ch[c] = hn::MulAdd(ch[c], lit, spec);
   }
-  HWY_ALIGN float cs[4][hn::MaxLanes(d)];
-  for (int c = 0; c < 4; ++c) hn::Store(ch[c], d, cs[c]);
-  float R = rgba[0], G = rgba[1], B = rgba[2], A = rgba[3];
-  bool alive = true;
+  hn::Store(ch[0], d, run.r + at);
+  hn::Store(ch[1], d, run.g + at);
+  hn::Store(ch[2], d, run.b + at);
+  hn::Store(hn::Sub(hn::Set(d, 1.0f), ch[3]), d, run.clear + at);
+}
+
+// Front-to-back blending of run slots [0, n) into the ray's colour C and transmittance T
+// (A = 1 - T): C += T c, T *= (1 - a). Carrying T keeps one multiply per sample on the serial
+// chain. Returns false once the ray is terminated (T <= 1 - ert).
+HWY_INLINE bool Blend(const Run& run, size_t n, float tEnd, float rgbT[4], uint64_t& samples) {
+  float R = rgbT[0], G = rgbT[1], B = rgbT[2], T = rgbT[3];
   size_t i = 0;
+  bool alive = true;
   for (; i < n; ++i) {
-    float wgt = 1.0f - A;
-    R += wgt * cs[0][i];
-    G += wgt * cs[1][i];
-    B += wgt * cs[2][i];
-    A += wgt * cs[3][i];
-    if (A >= p.ert) {
+    R += T * run.r[i];
+    G += T * run.g[i];
+    B += T * run.b[i];
+    T *= run.clear[i];
+    if (T <= tEnd) {
       alive = false;
       ++i;
       break;
     }
   }
   samples += i;
-  rgba[0] = R, rgba[1] = G, rgba[2] = B, rgba[3] = A;
+  rgbT[0] = R, rgbT[1] = G, rgbT[2] = B, rgbT[3] = T;
   return alive;
 }
 
@@ -254,6 +265,9 @@ template <typename T, bool kShade, class D>
 void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   const Camera& cam = *p.camera;
   const size_t lanes = hn::Lanes(d);
+  // With termination off, stop only once T is exactly 0: nothing after it can contribute.
+  const float tEnd = p.ert >= 1.0f ? 0.0f : 1.0f - p.ert;
+  Run run;
   const int M = p.mcCells;
   for (int py = tile.y0; py < tile.y1; ++py)
     for (int px = tile.x0; px < tile.x1; ++px) {
@@ -272,7 +286,7 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
         bx[a] = float(r.d[a] * p.invSpacing[a]);
       }
       float light[3] = {float(-r.d.x), float(-r.d.y), float(-r.d.z)};
-      float rgba[4] = {0, 0, 0, 0};
+      float rgbT[4] = {0, 0, 0, 1};
       while (k < kEnd) {
         if (p.active) {
           // Which macrocell holds sample k? (Split-cell coordinates: nodal cells start at
@@ -306,12 +320,15 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
             continue;
           }
         }
-        size_t n = size_t(std::min<int64_t>(int64_t(lanes), kEnd - k));
-        if (!March<T, kShade>(d, p, k, n, phi, ax, bx, light, rgba, st.samples)) break;
+        // Two vectors of samples before blending, so their gathers overlap.
+        size_t n = size_t(std::min<int64_t>(int64_t(2 * lanes), kEnd - k));
+        Classify<T, kShade>(d, p, k, phi, ax, bx, light, run, 0);
+        if (n > lanes) Classify<T, kShade>(d, p, k + int64_t(lanes), phi, ax, bx, light, run, lanes);
+        if (!Blend(run, n, tEnd, rgbT, st.samples)) break;
         k += int64_t(n);
       }
       float* o = out.pixel(px, py);
-      for (int c = 0; c < 4; ++c) o[c] = rgba[c];
+      o[0] = rgbT[0], o[1] = rgbT[1], o[2] = rgbT[2], o[3] = 1.0f - rgbT[3];
     }
 }
 

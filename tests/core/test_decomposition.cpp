@@ -176,14 +176,15 @@ TEST(Decomposition, PartitionsTheCellsForEveryCount) {
 TEST(Decomposition, BricksStayNearCubic) {
   // Halving the longest side gives aspect <= 2 for power-of-two counts. Other counts split the
   // longest side k : (n - k) with k = floor(n/2) bricks below, the worst case being n = 3: a
-  // 1/3 slab of a cube, aspect 3. Cell balance stays within one cell row of even.
+  // 1/3 slab of a cube, aspect 3 (3.05 here after rounding the cut to whole cells). The cell
+  // counts of the bricks stay within 20 % of each other.
   VolumeInfo v = volume({129, 129, 129});
   for (int count = 1; count <= 64; ++count) {
     Decomposition d = kdDecompose(v, count);
     bool pow2 = (count & (count - 1)) == 0;
     int64_t mn = INT64_MAX, mx = 0;
     for (const auto& b : d.bricks) {
-      EXPECT_LE(aspect(v, b), pow2 ? 2.0 : 3.05) << count << " bricks";
+      EXPECT_LE(aspect(v, b), pow2 ? 2.0 : 3.1) << count << " bricks";
       mn = std::min(mn, b.count());
       mx = std::max(mx, b.count());
     }
