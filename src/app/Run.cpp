@@ -101,7 +101,9 @@ void validate(Options& o) {
 }
 
 View3D initialView(const Options& o, const Scene& s) {
-  View3D v = o.viewFile.empty() ? defaultView(s.info.domain()) : readViewFile(o.viewFile);
+  // Keys a view file leaves out come from the view that fits the volume.
+  View3D fit = defaultView(s.info.domain());
+  View3D v = o.viewFile.empty() ? fit : readViewFile(o.viewFile, fit);
   if (o.perspective) v.perspective = *o.perspective;
   v = orbit(v, o.azimuth, o.elevation);
   v.imageZoom *= o.zoom;

@@ -1,5 +1,6 @@
 #include "core/Decomposition.h"
 
+#include <algorithm>
 #include <string>
 
 #include "core/Error.h"
@@ -15,29 +16,42 @@ int build(Decomposition& d, const VolumeInfo& info, const Box3i& cells, int coun
     d.bricks.push_back(cells);
     return id;
   }
-  // Split the axis that is longest in world units among those with at least two cells, so
-  // bricks stay close to cubes.
-  int axis = -1;
-  double best = -1;
-  for (int a = 0; a < 3; ++a) {
-    int64_t n = cells.hi[a] - cells.lo[a];
-    double len = double(n) * info.spacing[a];
-    if (n >= 2 && len > best) best = len, axis = a;
+  // Prefer the axis that is longest in world units and an even split of the brick count, so
+  // bricks stay close to cubes; fall back to other axes and uneven counts when the cells do
+  // not allow it (a box with at least `count` cells always has some feasible split).
+  int axes[3] = {0, 1, 2};
+  std::sort(axes, axes + 3, [&](int a, int b) {
+    return double(cells.hi[a] - cells.lo[a]) * info.spacing[a] >
+           double(cells.hi[b] - cells.lo[b]) * info.spacing[b];
+  });
+  int axis = -1, lowerCount = 0;
+  int64_t cut = 0;
+  for (int step = 0; step < count && axis < 0; ++step) {
+    // Candidate lower counts by distance from count / 2: c, c+1, c-1, c+2, ...
+    int half = count / 2;
+    int lc = half + ((step % 2) ? (step + 1) / 2 : -(step / 2));
+    if (lc < 1 || lc >= count) continue;
+    for (int a : axes) {
+      int64_t n = cells.hi[a] - cells.lo[a];
+      if (n < 2) continue;
+      int64_t c = cells.lo[a] + (n * lc + count / 2) / count;
+      c = std::clamp(c, cells.lo[a] + 1, cells.hi[a] - 1);
+      Box3i lo = cells, hi = cells;
+      lo.hi[a] = c;
+      hi.lo[a] = c;
+      if (lo.count() >= lc && hi.count() >= count - lc) {
+        axis = a, lowerCount = lc, cut = c;
+        break;
+      }
+    }
   }
   if (axis < 0)
     throw UsageError("the volume has too few cells to split into " + std::to_string(count) +
                      " bricks");
-  int lowerCount = count / 2, upperCount = count - lowerCount;
-  int64_t n = cells.hi[axis] - cells.lo[axis];
-  int64_t cut = cells.lo[axis] + (n * lowerCount) / count;
-  if (cut <= cells.lo[axis]) cut = cells.lo[axis] + 1;
-  if (cut >= cells.hi[axis]) cut = cells.hi[axis] - 1;
+  int upperCount = count - lowerCount;
   Box3i lo = cells, hi = cells;
   lo.hi[axis] = cut;
   hi.lo[axis] = cut;
-  if (lo.count() < lowerCount || hi.count() < upperCount)
-    throw UsageError("the volume has too few cells to split into " + std::to_string(count) +
-                     " bricks");
   d.nodes[id].axis = axis;
   d.nodes[id].split = cut;
   int l = build(d, info, lo, lowerCount);

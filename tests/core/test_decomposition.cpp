@@ -173,6 +173,19 @@ TEST(Decomposition, PartitionsTheCellsForEveryCount) {
     }
 }
 
+TEST(Decomposition, EveryCountUpToTheCellCountSplits) {
+  // Small awkward boxes where an even split of the count does not fit the cells (3x3x1 into 9,
+  // 3x2x1 into 6, 3x3x3 into 27): every count up to the number of cells must still split.
+  for (Vec3i n : {Vec3i{3, 3, 1}, Vec3i{3, 2, 1}, Vec3i{3, 3, 3}, Vec3i{5, 1, 7}}) {
+    VolumeInfo v = volume(n, Centering::Zonal);
+    for (int count = 1; count <= int(n.product()); ++count) {
+      Decomposition d = kdDecompose(v, count);
+      expectPartition(v, d, count);
+    }
+    EXPECT_THROW(kdDecompose(v, int(n.product()) + 1), UsageError);
+  }
+}
+
 TEST(Decomposition, BricksStayNearCubic) {
   // Halving the longest side gives aspect <= 2 for power-of-two counts. Other counts split the
   // longest side k : (n - k) with k = floor(n/2) bricks below, the worst case being n = 3: a
