@@ -35,7 +35,9 @@ struct OpacityTerm {
   bool isGaussian = false;
 };
 
-constexpr const char* kDefaultOpacity = "ramp:0.1,1,0.5";
+// Chosen by looking at the real CT, MRI and simulation volumes: a low, slow start keeps skin
+// and soft tissue translucent so bone and dense structure show through.
+constexpr const char* kDefaultOpacity = "points:0.1,0;0.4,0.02;1,0.5";
 
 std::string trim(const std::string& s) {
   size_t b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");

@@ -70,13 +70,14 @@ TEST(TransferFunction, RangeParsesAndRefusesNonsense) {
 
 // ---------------------------------------------------------------- opacity
 
-TEST(Opacity, DefaultRampsFromTenPercentToHalf) {
-  // Empty SPEC = ramp:0.1,1,0.5: 0 up to u = 0.1, then 0.5 * (u - 0.1) / 0.9.
+TEST(Opacity, DefaultIsTransparentLowThenRisesToHalf) {
+  // Empty SPEC = points:0.1,0;0.4,0.02;1,0.5: 0 up to u = 0.1, 0.02 at 0.4, 0.5 at 1.
   TransferFunction tf = opacity("");
   EXPECT_EQ(alpha(tf, 0), 0);
   EXPECT_EQ(alpha(tf, 100), 0);  // u = 0.0978
   EXPECT_NEAR(alpha(tf, 1023), 0.5, 1e-6);
-  EXPECT_NEAR(alpha(tf, 600), 0.5 * (u(600) - 0.1) / 0.9, 1e-6);
+  EXPECT_NEAR(alpha(tf, 200), 0.02 * (u(200) - 0.1) / 0.3, 1e-6);
+  EXPECT_NEAR(alpha(tf, 700), 0.02 + 0.48 * (u(700) - 0.4) / 0.6, 1e-6);
   // "default" names the same function, so it can be combined with others.
   TransferFunction d = opacity("default");
   for (int i = 0; i < kN; ++i) ASSERT_EQ(alpha(tf, i), alpha(d, i));
