@@ -39,7 +39,7 @@ function(brickray_stage name)
 endfunction()
 
 brickray_stage(core nlohmann_json::nlohmann_json)
-brickray_stage(read brickray_core ZLIB::ZLIB)
+brickray_stage(read brickray_core ZLIB::ZLIB TBB::tbb)
 target_include_directories(brickray_read PRIVATE ${NIFTI1_INCLUDE_DIR})
 brickray_stage(render brickray_core hwy::hwy TBB::tbb)
 brickray_stage(composite brickray_render TBB::tbb)

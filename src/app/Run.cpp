@@ -141,8 +141,9 @@ int runBench(Options& o) {
   Scene s = loadScene(o.scene, comm);
   View3D v0 = initialView(o, s);
   Frame f;
-  renderFrame(s, v0, o.width, o.height, o.render, f);  // the first frame pays set-up
-  double first = f.times.total + s.readSeconds;
+  // The first frame pays set-up (buffers, first classification); the read is reported apart.
+  renderFrame(s, v0, o.width, o.height, o.render, f);
+  double first = f.times.total;
   // Rotate about X for the first half of the frames and about Y for the rest, a full turn each.
   int nx = o.frames / 2, ny = o.frames - nx;
   std::vector<double> frameS;
@@ -181,7 +182,8 @@ int runBench(Options& o) {
     std::printf("image            %dx%d, %d thread(s), simd %s\n", o.width, o.height,
                 r.threadsPerRank, r.simd.c_str());
     std::printf("read             %.4f s\n", s.readSeconds);
-    std::printf("first frame      %.4f s (read + set-up + frame)\n", r.firstFrame);
+    std::printf("first frame      %.4f s (set-up + frame; %.2f x the mean)\n", r.firstFrame,
+                r.firstFrame / r.meanFrame);
     std::printf("frames           %d: mean %.4f s, median %.4f s, %.2f fps\n", n, r.meanFrame,
                 r.medianFrame, r.fps);
     std::printf(

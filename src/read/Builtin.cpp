@@ -1,5 +1,7 @@
 // builtin:NAME[:N|:NXxNYxNZ]: parses the name and size, and fills any requested box from the
 // generator's point function.
+#include <tbb/parallel_for.h>
+
 #include "read/Builtin.h"
 
 #include <algorithm>
@@ -49,14 +51,17 @@ class BuiltinSource final : public VolumeSource {
     float* out = static_cast<float*>(dst);
     const Vec3 o = info_.origin, h = info_.spacing;
     // The world position of a value depends on its global index only (never on the box).
-    for (int64_t k = box.lo.z; k < box.hi.z; ++k) {
+    // Slices are independent, so generate them in parallel (generators are pure functions).
+    const Vec3i n = box.size();
+    tbb::parallel_for(box.lo.z, box.hi.z, [&](int64_t k) {
       const double z = o.z + double(k) * h.z;
+      float* slice = out + (k - box.lo.z) * n.x * n.y;
       for (int64_t j = box.lo.y; j < box.hi.y; ++j) {
         const double y = o.y + double(j) * h.y;
         for (int64_t i = box.lo.x; i < box.hi.x; ++i)
-          *out++ = gen_.value(o.x + double(i) * h.x, y, z);
+          *slice++ = gen_.value(o.x + double(i) * h.x, y, z);
       }
-    }
+    });
   }
 
  private:
