@@ -16,8 +16,9 @@ foreach(stage core read render composite deliver app)
   endif()
 endforeach()
 
-# Command-line tests: each tests/app/*.sh gets the binary and the data folder.
-file(GLOB _sh CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.sh)
+# Command-line tests: each tests/app/cli_*.sh gets the binary and the data folder (lib.sh is
+# their shared helper, not a test).
+file(GLOB _sh CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_*.sh)
 foreach(script ${_sh})
   get_filename_component(_n ${script} NAME_WE)
   add_test(NAME app.${_n} COMMAND bash ${script} $<TARGET_FILE:brickray> ${BRICKRAY_DATA_DIR})

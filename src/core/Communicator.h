@@ -1,21 +1,43 @@
-// The seam for distributed rendering: the few collectives a frame needs. The single-process
-// implementation is here; the MPI one (and threads-as-ranks for tests) sit on top later.
+// The communicator the distributed frame runs over: a few collectives plus tagged point-to-point
+// messages for compositing. Implementations: SingleProcess (here), ThreadRanks (ranks as
+// threads in one process, for fast tests of the same code path) and MPI (composite/).
 #pragma once
+#include <cstddef>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace br {
+
+using Bytes = std::vector<std::byte>;
 
 class Communicator {
  public:
   virtual ~Communicator() = default;
   virtual int rank() const = 0;
   virtual int size() const = 0;
-  // Element-wise reductions over all ranks, in place. Every rank must call them in the same order.
+  // Element-wise reductions over all ranks, in place. Every rank must call every collective in
+  // the same order.
   virtual void allreduceMax(double* v, int n) = 0;
   virtual void allreduceMin(double* v, int n) = 0;
   virtual void allreduceSum(double* v, int n) = 0;
-  // Every rank learns whether any rank failed, and rank 0's message, so all reach one verdict.
+  // Collective: true on every rank when any rank passed failed = true; `message` becomes the
+  // message of the lowest failing rank on every rank. This is how all ranks reach one verdict
+  // before the next collective, so one rank's bad brick never hangs the job.
   virtual bool anyFailed(bool failed, std::string& message) = 0;
+  // Point to point. send() never waits for the receiver: the message is owned by the
+  // communicator until delivered. recv() blocks until the message from `from` with `tag`
+  // arrives; messages between one pair with one tag arrive in the order sent.
+  virtual void send(int to, int tag, Bytes message) = 0;
+  virtual Bytes recv(int from, int tag) = 0;
+  // Completes this rank's outstanding sends (their buffers may be released after it).
+  virtual void flush() = 0;
+  virtual void barrier() = 0;
+  // Bytes this rank has passed to send() since construction (compositing traffic in stats).
+  uint64_t bytesSent() const { return bytesSent_; }
+
+ protected:
+  uint64_t bytesSent_ = 0;
 };
 
 class SingleProcess final : public Communicator {
@@ -26,6 +48,13 @@ class SingleProcess final : public Communicator {
   void allreduceMin(double*, int) override {}
   void allreduceSum(double*, int) override {}
   bool anyFailed(bool failed, std::string&) override { return failed; }
+  void send(int to, int tag, Bytes message) override;
+  Bytes recv(int from, int tag) override;
+  void flush() override {}
+  void barrier() override {}
+
+ private:
+  std::vector<std::pair<int, Bytes>> self_;  // messages to itself, by tag, in order
 };
 
 }  // namespace br
