@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(BRICKRAY_MPI "Build the MPI communicator (data-distributed rendering)" OFF)
+option(BRICKRAY_MPI "Build the MPI communicator (data-distributed rendering)" ON)
 option(BRICKRAY_TESTS "Build the tests" ON)
 option(BRICKRAY_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 

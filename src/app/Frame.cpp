@@ -8,6 +8,7 @@
 
 #include "composite/LocalComposite.h"
 #include "core/Error.h"
+#include "app/Verdict.h"
 #include "render/Raycaster.h"
 
 namespace br {
@@ -18,9 +19,9 @@ double since(Clock::time_point t) {
 }
 
 // The kernel indexes a brick with 32-bit offsets: split further until every brick fits.
-Decomposition decompose(const VolumeInfo& info, int count, int ghost) {
+Decomposition decompose(const VolumeInfo& info, int ranks, int count, int ghost) {
   for (;;) {
-    Decomposition d = kdDecompose(info, count);
+    Decomposition d = kdDecompose(info, ranks, count);
     bool fits = std::all_of(d.bricks.begin(), d.bricks.end(), [&](const Box3i& b) {
       return storedBox(info, b, ghost).count() * int64_t(scalarSize(info.type)) <
              (int64_t(1) << 31) - 64;
@@ -33,9 +34,12 @@ Decomposition decompose(const VolumeInfo& info, int count, int ghost) {
 
 Scene loadScene(const SceneOptions& o, Communicator& comm) {
   auto t0 = Clock::now();
-  std::unique_ptr<VolumeSource> src = openVolume(o.input, o.open);
+  std::unique_ptr<VolumeSource> src;
+  agree(comm, [&] { src = openVolume(o.input, o.open); });
   Scene s = loadScene(*src, o, comm);
-  s.readSeconds = since(t0);
+  double t = since(t0);
+  comm.allreduceMax(&t, 1);
+  s.readSeconds = t;
   return s;
 }
 
@@ -50,27 +54,32 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
     if (!(s.info.spacing[a] > 0) || !std::isfinite(s.info.spacing[a]))
       throw InputError("the spacing of " + o.input + " must be positive and finite");
   }
-  s.transfer = buildTransferFunction(o.transfer);
-  // Every rank computes the same decomposition and takes its own bricks (one rank here).
-  int total = o.bricksPerRank * comm.size();
-  s.decomposition = decompose(s.info, total, o.ghost);
+  agree(comm, [&] {
+    s.transfer = buildTransferFunction(o.transfer);
+    // Every rank computes the same decomposition and takes its own bricks.
+    s.decomposition = decompose(s.info, comm.size(), o.bricksPerRank, o.ghost);
+  });
+  s.rank = comm.rank();
+  s.ranks = comm.size();
   double range[2] = {1e300, 1e300};  // {min, -max} so one allreduceMin serves both
-  for (size_t id = 0; id < s.decomposition.bricks.size(); ++id) {
-    if (int(id) % comm.size() != comm.rank()) continue;
-    Brick b;
-    b.id = int(id);
-    b.owned = s.decomposition.bricks[id];
-    b.stored = storedBox(s.info, b.owned, o.ghost);
-    b.world = cellsToWorld(s.info, b.owned);
-    b.type = s.info.type;
-    b.allocate();
-    src.read(b.stored, b.data.data());
-    computeValueRange(b, s.info);
-    if (b.hasValues)
-      range[0] = std::min(range[0], b.minValue), range[1] = std::min(range[1], -b.maxValue);
-    s.cells.emplace_back(b, s.info);
-    s.bricks.push_back(std::move(b));
-  }
+  agree(comm, [&] {
+    for (size_t id = 0; id < s.decomposition.bricks.size(); ++id) {
+      if (s.decomposition.rankOf(int(id)) != comm.rank()) continue;
+      Brick b;
+      b.id = int(id);
+      b.owned = s.decomposition.bricks[id];
+      b.stored = storedBox(s.info, b.owned, o.ghost);
+      b.world = cellsToWorld(s.info, b.owned);
+      b.type = s.info.type;
+      b.allocate();
+      src.read(b.stored, b.data.data());
+      computeValueRange(b, s.info);
+      if (b.hasValues)
+        range[0] = std::min(range[0], b.minValue), range[1] = std::min(range[1], -b.maxValue);
+      s.cells.emplace_back(b, s.info);
+      s.bricks.push_back(std::move(b));
+    }
+  });
   comm.allreduceMin(range, 2);
   s.hasValues = range[0] <= -range[1];
   s.lo = s.hasValues ? range[0] : 0;
@@ -82,11 +91,25 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
 
 void renderFrame(Scene& s, const View3D& view, int width, int height, const RenderSettings& rs,
                  Frame& f) {
+  SingleProcess one;
+  renderFrame(s, one, nullptr, view, width, height, rs, f);
+}
+
+void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const View3D& view,
+                 int width, int height, const RenderSettings& rs, Frame& f) {
   auto tFrame = Clock::now();
-  // metadata: camera, screen-space bounds and visibility order.
+  // metadata: camera, screen-space bounds and visibility order (the same on every rank).
   auto t = Clock::now();
   Camera cam(view, width, height);
   std::vector<int> order = visibilityOrder(s.decomposition, s.info, cam);
+  const bool distributed = comm.size() > 1;
+  std::vector<int> ranksInOrder;
+  std::vector<Rect> rankRects;
+  if (distributed) {
+    ranksInOrder = rankOrder(s.decomposition, order);
+    for (const Box3i& box : s.decomposition.rankBoxes)
+      rankRects.push_back(screenRect(cellsToWorld(s.info, box), cam));
+  }
   f.times.metadata = since(t);
 
   // overhead: hand the frame's parameters to the renderer (classification, macrocells).
@@ -98,7 +121,7 @@ void renderFrame(Scene& s, const View3D& view, int width, int height, const Rend
                       [&](size_t i) { classifyMacrocells(s.cells[i], fs); });
   f.times.overhead = since(t);
 
-  // render: every brick into its partial image (bricks and tiles in parallel).
+  // render: this rank's bricks into their partial images (bricks and tiles in parallel).
   t = Clock::now();
   std::vector<PartialImage>& partials = f.partials;
   partials.resize(s.decomposition.bricks.size());
@@ -108,20 +131,40 @@ void renderFrame(Scene& s, const View3D& view, int width, int height, const Rend
     stats[i] = renderBrick(b, rs.skipEmpty ? &s.cells[i] : nullptr, s.info, cam, fs, rs,
                            partials[size_t(b.id)]);
   });
-  f.samples = 0;
-  for (const auto& m : stats) f.samples += m.samples;
+  double samples = 0;
+  for (const auto& m : stats) samples += double(m.samples);
   f.times.render = since(t);
 
-  // composite: front-to-back over in visibility order.
+  // composite: this rank's bricks in shared memory, then across ranks (result on rank 0).
   t = Clock::now();
-  if (f.image.width != width || f.image.height != height)
-    f.image = Image(width, height);
-  else
-    std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
-  compositeInOrder(partials, order, f.image);
+  if (f.image.width != width || f.image.height != height) f.image = Image(width, height);
+  else std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
+  if (!distributed) {
+    compositeInOrder(partials, order, f.image);
+  } else {
+    f.rankImage.reset(rankRects[size_t(s.rank)]);
+    compositeInOrder(partials, order, f.rankImage);
+    uint64_t before = comm.bytesSent();
+    f.report = compositor->composite(comm, f.rankImage, ranksInOrder, rankRects, width, height,
+                                     f.image);
+    f.bytesSent = double(comm.bytesSent() - before);
+  }
   f.times.composite = since(t);
-
   f.times.total = since(tFrame);
+
+  if (distributed) {
+    // Per stage, the slowest rank (DESIGN.md section 7); samples summed over ranks.
+    double m[5] = {f.times.metadata, f.times.overhead, f.times.render, f.times.composite,
+                   f.times.total};
+    comm.allreduceMax(m, 5);
+    f.times.metadata = m[0], f.times.overhead = m[1], f.times.render = m[2];
+    f.times.composite = m[3], f.times.total = m[4];
+    double sums[2] = {samples, f.bytesSent}, maxSent = f.bytesSent;
+    comm.allreduceSum(sums, 2);
+    comm.allreduceMax(&maxSent, 1);
+    samples = sums[0], f.bytesSentTotal = sums[1], f.bytesSentMax = maxSent;
+  }
+  f.samples = uint64_t(samples);
   f.times.other = std::max(0.0, f.times.total - f.times.metadata - f.times.overhead -
                                     f.times.render - f.times.composite);
 }

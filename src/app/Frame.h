@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "composite/Compositor.h"
 #include "core/Camera.h"
 #include "core/Communicator.h"
 #include "core/Decomposition.h"
@@ -38,6 +39,7 @@ struct Scene {
   double lo = 0, hi = 1;  // value range mapped onto the transfer function
   bool hasValues = true;  // false when every value is NaN: nothing to draw
   double readSeconds = 0;
+  int rank = 0, ranks = 1;
 };
 
 // Opens o.input and reads this rank's bricks (+ ghosts) from it.
@@ -52,13 +54,20 @@ struct StageTimes {
 struct Frame {
   Image image;                         // premultiplied; the background is applied at delivery
   std::vector<PartialImage> partials;  // one per brick, kept to reuse their buffers
+  PartialImage rankImage;              // this rank's bricks composited (distributed frames)
+  CompositeReport report;              // what the compositor did
+  double bytesSent = 0, bytesSentMax = 0, bytesSentTotal = 0;  // compositing traffic
   StageTimes times;
   uint64_t samples = 0;
 };
 
-// Renders one frame of the scene from `view`. Pass the same Frame back each time so buffers are
-// reused between frames.
+// Renders one frame of the scene from `view` in one process. Pass the same Frame back each time
+// so buffers are reused between frames.
 void renderFrame(Scene& scene, const View3D& view, int width, int height,
                  const RenderSettings& settings, Frame& frame);
+// Collective: the same over every rank of comm; the image lands on rank 0 and the times are the
+// maximum over ranks per stage. `compositor` may be null when comm has one rank.
+void renderFrame(Scene& scene, Communicator& comm, Compositor* compositor, const View3D& view,
+                 int width, int height, const RenderSettings& settings, Frame& frame);
 
 }  // namespace br

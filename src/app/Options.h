@@ -33,7 +33,8 @@ void validate(Options& o);
 // The view of the frame: the view file or VisIt's default for the volume, then the flags.
 View3D initialView(const Options& o, const Scene& s);
 
-int runRender(Options& o);
-int runBench(Options& o);
+// Collective over comm: every rank runs them; rank 0 writes files and prints.
+int runRender(Options& o, Communicator& comm);
+int runBench(Options& o, Communicator& comm);
 
 }  // namespace br

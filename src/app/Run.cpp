@@ -13,6 +13,7 @@
 #include <numeric>
 
 #include "app/Options.h"
+#include "app/Verdict.h"
 #include "core/Error.h"
 #include "core/ViewFile.h"
 #include "deliver/Background.h"
@@ -56,7 +57,7 @@ RunStats baseStats(const Options& o, const Scene& s) {
   r.threadsPerRank = threadCount(o);
   r.bricks = int(s.decomposition.bricks.size());
   r.renderer = o.rendererName;
-  r.compositor = o.compositor == "auto" ? "local" : o.compositor;
+  r.compositor = "local";  // one rank: bricks composited in shared memory only
   r.simd = o.render.simd == SimdMode::Scalar ? "scalar" : std::string(simdTargetName());
   r.readSeconds = s.readSeconds;
   return r;
@@ -85,7 +86,8 @@ void validate(Options& o) {
     throw UsageError("--sampling-rate must be greater than 0 and at most 64");
   if (!(o.render.ert > 0) || o.render.ert > 1)
     throw UsageError("--ert must be in (0, 1]; 1 turns early ray termination off");
-  if (o.render.opacityUnit < 0) throw UsageError("--opacity-unit must be positive");
+  if (!(o.render.opacityUnit >= 0) || !std::isfinite(o.render.opacityUnit))
+    throw UsageError("--opacity-unit must be a positive number (0: the minimum spacing)");
   if (o.threads < 0 || o.threads > 4096) throw UsageError("--threads must be between 0 and 4096");
   if (o.scene.bricksPerRank < 1 || o.scene.bricksPerRank > 4096)
     throw UsageError("--bricks-per-rank must be between 1 and 4096");
@@ -110,54 +112,102 @@ View3D initialView(const Options& o, const Scene& s) {
   return v;
 }
 
-int runRender(Options& o) {
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(threadCount(o)));
-  SingleProcess comm;
-  Scene s = loadScene(o.scene, comm);
-  Frame f;
-  renderFrame(s, initialView(o, s), o.width, o.height, o.render, f);
-  writeImage(f.image, o.backgroundRgb, o.out, o.force);
-  if (!o.stats.empty()) {
-    RunStats r = baseStats(o, s);
-    r.firstFrame = r.meanFrame = r.medianFrame = f.times.total;
-    r.fps = f.times.total > 0 ? 1.0 / f.times.total : 0;
-    r.frameSeconds = {f.times.total};
-    r.samplesPerFrame = double(f.samples);
-    r.samplesPerSecond = f.times.render > 0 ? double(f.samples) / f.times.render : 0;
-    r.metadata = f.times.metadata, r.overhead = f.times.overhead, r.render = f.times.render;
-    r.composite = f.times.composite, r.other = f.times.other;
-    r.peakRssMax = r.peakRssSum = peakRssBytes();
-    writeStats(r, o.stats, o.force);
+namespace {
+
+// What one rank needs for frames: its bricks and, when there are several ranks, a compositor.
+struct Session {
+  Session(Options& o, Communicator& c)
+      : threads(tbb::global_control::max_allowed_parallelism, size_t(threadCount(o))),
+        comm(c),
+        scene(loadScene(o.scene, c)) {
+    if (c.size() > 1) compositor = makeCompositor(o.compositor);
   }
-  if (!o.quiet)
+  tbb::global_control threads;
+  Communicator& comm;
+  Scene scene;
+  std::unique_ptr<Compositor> compositor;
+  Frame frame;
+  void render(const View3D& v, const Options& o) {
+    renderFrame(scene, comm, compositor.get(), v, o.width, o.height, o.render, frame);
+  }
+};
+
+// Fills the figures every run reports; collective (memory is max and sum over ranks).
+void finishStats(RunStats& r, Session& ss) {
+  r.ranks = ss.comm.size();
+  if (ss.compositor) {
+    r.compositor = ss.frame.report.algorithm;
+    if (!ss.frame.report.reason.empty()) r.compositorReason = ss.frame.report.reason;
+  }
+  double rss[2] = {peakRssBytes(), 0};
+  rss[1] = rss[0];
+  ss.comm.allreduceMax(rss, 1);
+  ss.comm.allreduceSum(rss + 1, 1);
+  r.peakRssMax = rss[0], r.peakRssSum = rss[1];
+}
+
+// Rank 0 writes; every rank learns whether it worked.
+template <typename F>
+void onRoot(Communicator& comm, F&& write) {
+  agree(comm, [&] {
+    if (comm.rank() == 0) write();
+  });
+}
+
+}  // namespace
+
+int runRender(Options& o, Communicator& comm) {
+  // Fail before reading or rendering when the outputs could not be written.
+  onRoot(comm, [&] {
+    checkImagePath(o.out, o.force);
+    if (!o.stats.empty()) checkStatsPath(o.stats, o.force);
+  });
+  Session ss(o, comm);
+  Frame& f = ss.frame;
+  ss.render(initialView(o, ss.scene), o);
+  onRoot(comm, [&] { writeImage(f.image, o.backgroundRgb, o.out, o.force); });
+  RunStats r = baseStats(o, ss.scene);
+  r.firstFrame = r.meanFrame = r.medianFrame = f.times.total;
+  r.fps = f.times.total > 0 ? 1.0 / f.times.total : 0;
+  r.frameSeconds = {f.times.total};
+  r.samplesPerFrame = double(f.samples);
+  r.samplesPerSecond = f.times.render > 0 ? double(f.samples) / f.times.render : 0;
+  r.metadata = f.times.metadata, r.overhead = f.times.overhead, r.render = f.times.render;
+  r.composite = f.times.composite, r.other = f.times.other;
+  r.compositeBytesSentMax = f.bytesSentMax, r.compositeBytesSentTotal = f.bytesSentTotal;
+  finishStats(r, ss);
+  if (!o.stats.empty()) onRoot(comm, [&] { writeStats(r, o.stats, o.force); });
+  if (!o.quiet && comm.rank() == 0)
     std::cout << "wrote " << o.out << " (" << o.width << "x" << o.height << ", "
-              << s.decomposition.bricks.size() << " brick(s), " << f.times.total << " s)\n";
+              << ss.scene.decomposition.bricks.size() << " brick(s) on " << comm.size()
+              << " rank(s), " << f.times.total << " s)\n";
   return 0;
 }
 
-int runBench(Options& o) {
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, size_t(threadCount(o)));
-  SingleProcess comm;
-  Scene s = loadScene(o.scene, comm);
+int runBench(Options& o, Communicator& comm) {
+  if (!o.stats.empty()) onRoot(comm, [&] { checkStatsPath(o.stats, o.force); });
+  Session ss(o, comm);
+  Frame& f = ss.frame;
+  const Scene& s = ss.scene;
   View3D v0 = initialView(o, s);
-  Frame f;
   // The first frame pays set-up (buffers, first classification); the read is reported apart.
-  renderFrame(s, v0, o.width, o.height, o.render, f);
+  ss.render(v0, o);
   double first = f.times.total;
   // Rotate about X for the first half of the frames and about Y for the rest, a full turn each.
   int nx = o.frames / 2, ny = o.frames - nx;
   std::vector<double> frameS;
   StageTimes sum;
-  double samples = 0;
-  bool progress = isatty(2) && !o.quiet;
+  double samples = 0, sentMax = 0, sentTotal = 0;
+  bool progress = isatty(2) && !o.quiet && comm.rank() == 0;
   for (int i = 0; i < o.frames; ++i) {
     View3D v = i < nx ? rotateAboutAxis(v0, 0, 360.0 * (i + 1) / nx)
                       : rotateAboutAxis(v0, 1, 360.0 * (i - nx + 1) / ny);
-    renderFrame(s, v, o.width, o.height, o.render, f);
+    ss.render(v, o);
     frameS.push_back(f.times.total);
     sum.metadata += f.times.metadata, sum.overhead += f.times.overhead;
     sum.render += f.times.render, sum.composite += f.times.composite, sum.other += f.times.other;
     samples += double(f.samples);
+    sentMax = std::max(sentMax, f.bytesSentMax), sentTotal += f.bytesSentTotal;
     if (progress) std::fprintf(stderr, "\rbench: frame %d/%d", i + 1, o.frames);
   }
   if (progress) std::fprintf(stderr, "\n");
@@ -173,14 +223,16 @@ int runBench(Options& o) {
   r.samplesPerSecond = sum.render > 0 ? samples / sum.render : 0;
   r.metadata = sum.metadata / n, r.overhead = sum.overhead / n, r.render = sum.render / n;
   r.composite = sum.composite / n, r.other = sum.other / n;
-  r.peakRssMax = r.peakRssSum = peakRssBytes();
-  if (!o.stats.empty()) writeStats(r, o.stats, o.force);
-  if (!o.quiet) {
-    std::printf("input            %s (%lldx%lldx%lld %s), %d brick(s)\n", o.scene.input.c_str(),
-                (long long)s.info.dims.x, (long long)s.info.dims.y, (long long)s.info.dims.z,
-                scalarName(s.info.type), r.bricks);
-    std::printf("image            %dx%d, %d thread(s), simd %s\n", o.width, o.height,
-                r.threadsPerRank, r.simd.c_str());
+  // Per frame: the busiest rank's bytes (max over frames) and all ranks' bytes (mean).
+  r.compositeBytesSentMax = sentMax, r.compositeBytesSentTotal = sentTotal / n;
+  finishStats(r, ss);
+  if (!o.stats.empty()) onRoot(comm, [&] { writeStats(r, o.stats, o.force); });
+  if (!o.quiet && comm.rank() == 0) {
+    std::printf("input            %s (%lldx%lldx%lld %s), %d brick(s) on %d rank(s)\n",
+                o.scene.input.c_str(), (long long)s.info.dims.x, (long long)s.info.dims.y,
+                (long long)s.info.dims.z, scalarName(s.info.type), r.bricks, r.ranks);
+    std::printf("image            %dx%d, %d thread(s) per rank, simd %s, compositor %s\n",
+                o.width, o.height, r.threadsPerRank, r.simd.c_str(), r.compositor.c_str());
     std::printf("read             %.4f s\n", s.readSeconds);
     std::printf("first frame      %.4f s (set-up + frame; %.2f x the mean)\n", r.firstFrame,
                 r.firstFrame / r.meanFrame);
@@ -191,8 +243,13 @@ int runBench(Options& o) {
         "s\n",
         r.metadata, r.overhead, r.render, r.composite, r.other);
     std::printf("samples          %.3g per frame, %.3g per s of render (%.3g per s per thread)\n",
-                r.samplesPerFrame, r.samplesPerSecond, r.samplesPerSecond / r.threadsPerRank);
-    std::printf("peak rss         %.1f MiB\n", r.peakRssMax / (1024.0 * 1024.0));
+                r.samplesPerFrame, r.samplesPerSecond,
+                r.samplesPerSecond / (double(r.threadsPerRank) * r.ranks));
+    if (r.ranks > 1)
+      std::printf("composite bytes  %.0f max per rank, %.0f total per frame\n",
+                  r.compositeBytesSentMax, r.compositeBytesSentTotal);
+    std::printf("peak rss         %.1f MiB max per rank, %.1f MiB summed\n",
+                r.peakRssMax / (1024.0 * 1024.0), r.peakRssSum / (1024.0 * 1024.0));
   }
   return 0;
 }

@@ -1,9 +1,14 @@
 // brickray command line: render, bench, info. Errors become one sentence on stderr and exit 2
 // (usage) or 1 (input/output); internal invariant failures exit 3.
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
 
 #include "app/Options.h"
+#include "app/Verdict.h"
+#include "composite/MpiCommunicator.h"
+#include "deliver/ImageCompare.h"
+#include "deliver/ImageFile.h"
 #include "core/Error.h"
 #include "read/Info.h"
 
@@ -46,9 +51,16 @@ void addCommon(CLI::App* c, br::Options& o) {
   c->add_flag("--quiet,-q", o.quiet, "print only errors");
 }
 
-}  // namespace
+// True when a launcher (mpirun, srun, another PMI) started this process as an MPI rank; a plain
+// start runs as one process without initialising MPI.
+bool launchedAsRank() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "SLURM_STEP_ID"})
+    if (std::getenv(v)) return true;
+  return false;
+}
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv, br::Communicator& comm) {
+  const bool root = comm.rank() == 0;
   CLI::App app{"brickray: data-distributed volume rendering of structured scientific volumes"};
   app.require_subcommand(1);
   br::Options o;
@@ -64,34 +76,81 @@ int main(int argc, char** argv) {
   info->add_option("INPUT", infoInput, "file or builtin:NAME")->required();
   info->add_option("--var", infoOpen.variable, "variable");
   info->add_option("--time", infoOpen.timeStep, "time step");
+  auto* compare = app.add_subcommand("compare", "compare two PNG images channel by channel");
+  std::string imgA, imgB, diffOut;
+  double tolerance = 1;
+  compare->add_option("A", imgA, "first PNG")->required();
+  compare->add_option("B", imgB, "second PNG")->required();
+  compare->add_option("--tolerance", tolerance, "largest allowed difference in 1/255 steps (default 1)");
+  compare->add_option("--diff", diffOut, "write the amplified difference as a PNG");
+  // Every rank parses the same command line, so every rank reaches the same verdict here.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string cmd = argv[1];
+    if (cmd != "render" && cmd != "bench" && cmd != "info" && cmd != "compare") {
+      if (root)
+        std::cerr << "brickray: unknown command '" << cmd
+                  << "'; the commands are render, bench, info and compare (see brickray --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return root ? app.exit(e) : 0;
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return root ? app.exit(e) : 0;
   } catch (const CLI::ParseError& e) {
-    std::cerr << "brickray: " << e.what() << " (see brickray --help)\n";
+    if (root) std::cerr << "brickray: " << e.what() << " (see brickray --help)\n";
     return 2;
   }
   try {
     if (*info) {
-      br::printInfo(infoInput, infoOpen, std::cout);
+      if (root) br::printInfo(infoInput, infoOpen, std::cout);
       return 0;
     }
-    br::validate(o);
-    return *render ? br::runRender(o) : br::runBench(o);
+    if (*compare) {
+      if (!root) return 0;
+      br::Image a = br::readPng(imgA), b = br::readPng(imgB);
+      br::ImageDiff d = br::imageDiff(a, b, tolerance);
+      if (!diffOut.empty()) br::writeDiffPng(a, b, diffOut);
+      std::cout << "max difference " << d.maxDiff << "/255, " << d.pixelsOver
+                << " pixel(s) over " << tolerance << "/255\n";
+      return d.maxDiff <= tolerance ? 0 : 4;
+    }
+    br::agree(comm, [&] { br::validate(o); });
+    return *render ? br::runRender(o, comm) : br::runBench(o, comm);
   } catch (const br::UsageError& e) {
-    std::cerr << "brickray: " << e.what() << "\n";
+    if (root) std::cerr << "brickray: " << e.what() << "\n";
     return 2;
   } catch (const br::Error& e) {
-    std::cerr << "brickray: " << e.what() << "\n";
+    if (root) std::cerr << "brickray: " << e.what() << "\n";
     return 1;
   } catch (const std::bad_alloc&) {
-    std::cerr << "brickray: out of memory: the volume or image is too large for this machine\n";
+    std::cerr << "brickray: out of memory on rank " << comm.rank()
+              << ": the volume or image is too large for this machine\n";
+    if (comm.size() > 1) std::abort();  // other ranks may wait in a collective: end the job
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "brickray: internal error: " << e.what() << "\n";
+    std::cerr << "brickray: internal error on rank " << comm.rank() << ": " << e.what() << "\n";
+    if (comm.size() > 1) std::abort();
     return 3;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#ifdef BRICKRAY_HAVE_MPI
+  if (launchedAsRank()) {
+    br::MpiSession mpi(&argc, &argv);
+    int code = 0;
+    {
+      br::MpiCommunicator comm;
+      code = run(argc, argv, comm);
+    }
+    return code;
+  }
+#endif
+  br::SingleProcess comm;
+  return run(argc, argv, comm);
 }

@@ -12,5 +12,9 @@ namespace br {
 // front-to-back `over` of partials[order[0]], partials[order[1]], ...
 void compositeInOrder(const std::vector<PartialImage>& partials, const std::vector<int>& order,
                       Image& out);
+// The same into a partial image (this rank's bricks into the rank's rectangle, which holds
+// every brick's rectangle).
+void compositeInOrder(const std::vector<PartialImage>& partials, const std::vector<int>& order,
+                      PartialImage& out);
 
 }  // namespace br

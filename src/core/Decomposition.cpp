@@ -8,10 +8,18 @@
 namespace br {
 namespace {
 
-int build(Decomposition& d, const VolumeInfo& info, const Box3i& cells, int count) {
+// Splits `cells` into `count` parts of `unit` bricks each. A part with unit > 1 is a rank's
+// box, split again into its `unit` bricks, so a rank's bricks are one subtree and consecutive
+// ids.
+int build(Decomposition& d, const VolumeInfo& info, const Box3i& cells, int count, int unit) {
+  if (count == 1 && unit > 1) {
+    d.rankBoxes.push_back(cells);
+    return build(d, info, cells, unit, 1);
+  }
   int id = int(d.nodes.size());
   d.nodes.emplace_back();
   if (count == 1) {
+    if (d.perRank == 1) d.rankBoxes.push_back(cells);  // one brick per rank: it is the rank's box
     d.nodes[id].brick = int(d.bricks.size());
     d.bricks.push_back(cells);
     return id;
@@ -39,7 +47,7 @@ int build(Decomposition& d, const VolumeInfo& info, const Box3i& cells, int coun
       Box3i lo = cells, hi = cells;
       lo.hi[a] = c;
       hi.lo[a] = c;
-      if (lo.count() >= lc && hi.count() >= count - lc) {
+      if (lo.count() >= int64_t(lc) * unit && hi.count() >= int64_t(count - lc) * unit) {
         axis = a, lowerCount = lc, cut = c;
         break;
       }
@@ -54,8 +62,8 @@ int build(Decomposition& d, const VolumeInfo& info, const Box3i& cells, int coun
   hi.lo[axis] = cut;
   d.nodes[id].axis = axis;
   d.nodes[id].split = cut;
-  int l = build(d, info, lo, lowerCount);
-  int u = build(d, info, hi, upperCount);
+  int l = build(d, info, lo, lowerCount, unit);
+  int u = build(d, info, hi, upperCount, unit);
   d.nodes[id].lower = l;
   d.nodes[id].upper = u;
   return id;
@@ -78,15 +86,28 @@ void order(const Decomposition& d, const VolumeInfo& info, const Camera& cam, in
 
 }  // namespace
 
-Decomposition kdDecompose(const VolumeInfo& info, int count) {
-  if (count < 1) throw UsageError("the number of bricks must be at least 1");
+Decomposition kdDecompose(const VolumeInfo& info, int count) { return kdDecompose(info, count, 1); }
+
+Decomposition kdDecompose(const VolumeInfo& info, int ranks, int perRank) {
+  if (ranks < 1 || perRank < 1) throw UsageError("the number of bricks must be at least 1");
   Decomposition d;
+  d.perRank = perRank;
   Box3i all{{0, 0, 0}, info.cells()};
+  int64_t count = int64_t(ranks) * perRank;
   if (all.count() < count)
     throw UsageError("the volume has " + std::to_string(all.count()) + " cells, fewer than the " +
                      std::to_string(count) + " bricks asked for");
-  build(d, info, all, count);
+  build(d, info, all, ranks, perRank);
   return d;
+}
+
+std::vector<int> rankOrder(const Decomposition& d, const std::vector<int>& brickOrder) {
+  std::vector<int> out;
+  for (int b : brickOrder) {
+    int r = b / d.perRank;
+    if (out.empty() || out.back() != r) out.push_back(r);
+  }
+  return out;
 }
 
 std::vector<int> visibilityOrder(const Decomposition& d, const VolumeInfo& info, const Camera& cam) {

@@ -14,6 +14,7 @@
 
 #include "core/ColorMaps.h"
 #include "core/Error.h"
+#include "core/FileCheck.h"
 
 namespace br {
 namespace {
@@ -207,13 +208,14 @@ double evalGaussian(const Gaussian& g, double u) {
 }
 
 json readJsonFile(const std::string& path) {
+  requireRegularFile(path, "colour map file");
   std::ifstream in(path, std::ios::binary);
   if (!in) badFile(path, std::string("cannot be read: ") + std::strerror(errno));
   std::stringstream text;
   text << in.rdbuf();
   try {
     return json::parse(text.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     std::string msg = e.what();
     if (size_t p = msg.find("] "); p != std::string::npos) msg = msg.substr(p + 2);
     std::replace(msg.begin(), msg.end(), '\n', ' ');

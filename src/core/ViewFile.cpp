@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/Error.h"
+#include "core/FileCheck.h"
 
 namespace br {
 namespace {
@@ -110,6 +111,7 @@ class Reader {
 }  // namespace
 
 View3D readViewFile(const std::string& path, const View3D& defaults) {
+  requireRegularFile(path, "view file");
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw InputError("view file \"" + path + "\" cannot be read: " + std::strerror(errno) + ".");
@@ -118,7 +120,7 @@ View3D readViewFile(const std::string& path, const View3D& defaults) {
   json root;
   try {
     root = json::parse(text.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     // nlohmann's message is "[json.exception.parse_error.101] parse error at line L, ...".
     std::string msg = e.what();
     if (size_t p = msg.find("] "); p != std::string::npos) msg = msg.substr(p + 2);

@@ -245,6 +245,25 @@ class TempFile {
 
 }  // namespace
 
+void checkImagePath(const std::string& path, bool force) {
+  formatOf(path);
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) cannotWrite(path, "it is a folder");
+    if (!S_ISREG(st.st_mode)) cannotWrite(path, "it is not a regular file");
+    if (!force && !writtenByBrickray(path))
+      throw OutputError("\"" + path +
+                        "\" exists and was not written by brickray; pass --force to overwrite.");
+  }
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::exists(dir, ec))
+    cannotWrite(path, "the folder \"" + dir.string() + "\" does not exist");
+  if (!std::filesystem::is_directory(dir, ec))
+    cannotWrite(path, "\"" + dir.string() + "\" is not a folder");
+}
+
 void writeImage(const Image& img, const std::array<float, 3>& background, const std::string& path,
                 bool force) {
   Format format = formatOf(path);
@@ -255,6 +274,8 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
   int keepMode = -1;
   if (::stat(path.c_str(), &st) == 0) {
     if (S_ISDIR(st.st_mode)) cannotWrite(path, "it is a folder");
+    // A FIFO, device or socket would block or be clobbered: images go to regular files only.
+    if (!S_ISREG(st.st_mode)) cannotWrite(path, "it is not a regular file");
     if (!force && !writtenByBrickray(path))
       throw OutputError("\"" + path +
                         "\" exists and was not written by brickray; pass --force to overwrite.");

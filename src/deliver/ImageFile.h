@@ -18,6 +18,10 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
 
 // Reads any PNG as premultiplied float RGBA (alpha 1 where the file has none). InputError on
 // failure.
+// The checks writeImage makes before writing (extension, folder, foreign file), for callers
+// that want to fail before spending a render on an image that cannot be written.
+void checkImagePath(const std::string& path, bool force);
+
 Image readPng(const std::string& path);
 
 // True when `path` is a PNG or JPEG that carries brickray's mark.

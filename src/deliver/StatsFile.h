@@ -10,6 +10,7 @@ namespace br {
 
 struct RunStats {
   std::string input, type, renderer = "brickray", compositor = "local", simd;
+  std::string compositorReason;  // why auto chose the compositor (empty otherwise)
   Vec3i dims;
   int width = 0, height = 0, ranks = 1, threadsPerRank = 1, bricks = 1, frames = 1;
   double firstFrame = 0, meanFrame = 0, medianFrame = 0, fps = 0;
@@ -20,6 +21,10 @@ struct RunStats {
   std::vector<double> frameSeconds;  // every timed frame, for whoever wants the distribution
 };
 
+// Throws OutputError when the stats file could not be written (a folder, a missing folder, a
+// file brickray did not write without `force`): checked before rendering so nothing is written
+// when the run would fail at the end.
+void checkStatsPath(const std::string& path, bool force);
 // Writes the stats file; refuses to replace a file brickray did not write unless `force`.
 void writeStats(const RunStats& s, const std::string& path, bool force);
 // Peak resident set size of this process in bytes (getrusage).

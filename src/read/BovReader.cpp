@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -39,6 +40,28 @@ std::optional<ScalarType> parseBovFormat(const std::string& word) {
   return it->second;
 }
 
+// Text from the header as it may appear in a one-line message: bytes outside printable ASCII
+// become \xNN, so that a binary file given as a header (or a stray control character) cannot
+// cut the message at a NUL, break it over lines or drive the terminal.
+std::string printable(const std::string& s) {
+  std::string r;
+  for (unsigned char c : s) {
+    if (c >= 0x20 && c < 0x7f) {
+      r += char(c);
+    } else {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02X", unsigned(c));
+      r += hex;
+    }
+  }
+  return r;
+}
+
+// At most `n` characters of a header line, for quoting it in a message.
+std::string excerpt(const std::string& s, size_t n = 40) {
+  return s.size() <= n ? s : s.substr(0, n) + "...";
+}
+
 class BovHeader {
  public:
   explicit BovHeader(const std::string& path) : path_(path) {
@@ -50,9 +73,13 @@ class BovHeader {
       ++number;
       std::string t = trim(line);
       if (t.empty() || t[0] == '#') continue;  // VisIt's comments take whole lines
+      if (t.find('\0') != std::string::npos)
+        fail("line " + std::to_string(number) +
+             " holds binary data; a BOV header is a text file of KEY: value lines that names "
+             "its DATA_FILE");
       size_t colon = t.find(':');
       if (colon == std::string::npos)
-        fail("line " + std::to_string(number) + " ('" + t + "') is not KEY: value");
+        fail("line " + std::to_string(number) + " ('" + excerpt(t) + "') is not KEY: value");
       std::string key = upperCase(trim(t.substr(0, colon)));
       if (keys_.count(key)) fail("it gives " + key + " twice");
       keys_[key] = trim(t.substr(colon + 1));
@@ -61,7 +88,7 @@ class BovHeader {
   }
 
   [[noreturn]] void fail(const std::string& why) const {
-    throw InputError("The BOV header '" + path_ + "' cannot be used: " + why + ".");
+    throw InputError(printable("The BOV header '" + path_ + "' cannot be used: " + why + "."));
   }
   const std::string* find(const std::string& key) const {
     auto it = keys_.find(key);

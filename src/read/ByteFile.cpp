@@ -36,7 +36,9 @@ void ByteFile::readAt(int64_t offset, void* dst, int64_t bytes) {
 }
 
 PlainFile::PlainFile(const std::string& path) : ByteFile(path) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK so that a FIFO (or a device) named as an input is refused below instead of
+  // blocking in open() for a writer that never comes; it is cleared again for a regular file.
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd_ < 0) throw InputError("Cannot open '" + path + "': " + errnoText(errno) + ".");
   struct stat st {};
   if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -44,6 +46,7 @@ PlainFile::PlainFile(const std::string& path) : ByteFile(path) {
     fd_ = -1;
     throw InputError("Cannot read '" + path + "': it is not a regular file.");
   }
+  ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
   size_ = st.st_size;
 }
 

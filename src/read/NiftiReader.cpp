@@ -220,6 +220,11 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path, const OpenOptio
                 scalarName(*type) + " has " + std::to_string(8 * scalarSize(*type)) + " bits");
   if (!std::isfinite(h.vox_offset) || h.vox_offset < 348)
     return fail("its vox_offset " + numberText(h.vox_offset) + " lies inside the 348-byte header");
+  // Refused before the conversion below, which is undefined for values past INT64_MAX; 2^62
+  // also leaves room to add the data's byte count without overflow checks wrapping.
+  if (h.vox_offset >= 0x1p62f)
+    return fail("its vox_offset " + numberText(h.vox_offset) +
+                " is too large for a 64-bit byte offset");
   // The data starts at (int)vox_offset, as the NIfTI-1 standard says.
   const int64_t voxOffset = int64_t(h.vox_offset);
   for (int a = 0; a < 3; ++a) {

@@ -298,3 +298,32 @@ TEST(Decomposition, RefusesMoreBricksThanCells) {
 
 }  // namespace
 }  // namespace br
+
+namespace br {
+namespace {
+
+TEST(Decomposition, RanksOwnConsecutiveBricksInsideTheirBox) {
+  VolumeInfo v = volume({65, 40, 33});
+  for (int ranks : {1, 2, 3, 5, 8})
+    for (int per : {1, 2, 3, 4}) {
+      Decomposition d = kdDecompose(v, ranks, per);
+      ASSERT_EQ(int(d.bricks.size()), ranks * per);
+      ASSERT_EQ(int(d.rankBoxes.size()), ranks);
+      expectPartition(v, d, ranks * per);
+      for (int b = 0; b < ranks * per; ++b)
+        EXPECT_TRUE(d.rankBoxes[size_t(d.rankOf(b))].contains(d.bricks[size_t(b)]));
+      // The ranks' order from any eye lists every rank once, and a rank's bricks are
+      // contiguous in the brick order.
+      View3D view = orbit(defaultView(v.domain()), 37.0 * ranks, 11.0 * per);
+      Camera cam(view, 32, 32);
+      std::vector<int> order = visibilityOrder(d, v, cam);
+      std::vector<int> ro = rankOrder(d, order);
+      ASSERT_EQ(int(ro.size()), ranks);
+      std::vector<int> sorted = ro;
+      std::sort(sorted.begin(), sorted.end());
+      for (int r = 0; r < ranks; ++r) EXPECT_EQ(sorted[size_t(r)], r);
+    }
+}
+
+}  // namespace
+}  // namespace br

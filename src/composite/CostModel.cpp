@@ -1,0 +1,99 @@
+// Walks a schedule with the cost model of CostModel.h; see there for the formula.
+#include "composite/CostModel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/Error.h"
+
+namespace br {
+namespace {
+
+constexpr double kMessageOverheadBytes = 40;  // frame header plus one run
+constexpr double kBytesPerActivePixel = 16;
+
+struct Load {
+  double msgIn = 0, msgOut = 0, bytesIn = 0, bytesOut = 0, pixelsIn = 0;
+  double seconds(const CommCosts& c) const {
+    return c.alpha * std::max(msgIn, msgOut) + c.secondsPerByte * std::max(bytesIn, bytesOut) +
+           c.secondsPerPixel * pixelsIn;
+  }
+};
+
+std::string ms(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g ms", s * 1e3);
+  return b;
+}
+
+}  // namespace
+
+double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0Position) {
+  BR_CHECK(rank0Position >= 0 && rank0Position < s.ranks);
+  f = std::clamp(f, 0.0, 1.0);
+  auto density = [&](double g) { return 1.0 - std::pow(1.0 - f, g); };
+  const size_t P = size_t(s.ranks);
+  std::vector<double> g(P, 1.0);  // partials composited in each position's data
+  double total = 0;
+  for (const Round& round : s.rounds) {
+    std::vector<Load> load(P);
+    std::vector<double> next(P, 0.0);
+    for (size_t p = 0; p < P; ++p)
+      if (!round.keep[p].empty()) next[p] = g[p];
+    for (const Transfer& t : round.transfers) {
+      const double active = double(t.region.area()) * density(g[size_t(t.from)]);
+      const double bytes = kBytesPerActivePixel * active + kMessageOverheadBytes;
+      Load& in = load[size_t(t.to)];
+      Load& out = load[size_t(t.from)];
+      out.msgOut += 1, out.bytesOut += bytes;
+      in.msgIn += 1, in.bytesIn += bytes, in.pixelsIn += active;
+      next[size_t(t.to)] += g[size_t(t.from)];
+    }
+    double worst = 0;
+    for (const Load& l : load) worst = std::max(worst, l.seconds(c));
+    total += worst;
+    g = std::move(next);
+  }
+  Load gather;  // rank 0 receives every other owned region
+  for (size_t p = 0; p < P; ++p) {
+    if (int(p) == rank0Position || s.owned[p].empty()) continue;
+    const double active = double(s.owned[p].area()) * density(g[p]);
+    gather.msgIn += 1;
+    gather.bytesIn += kBytesPerActivePixel * active + kMessageOverheadBytes;
+    gather.pixelsIn += active;
+  }
+  return total + gather.seconds(c);
+}
+
+CompositorChoice chooseCompositor(int ranks, int width, int height, double f, const CommCosts& c,
+                                  int rank0Position) {
+  std::vector<std::pair<std::string, double>> predicted;
+  for (const std::string& name : scheduledAlgorithms())
+    predicted.emplace_back(
+        name, predictSeconds(scheduleByName(name, ranks, width, height, rank0Position), c, f,
+                             rank0Position));
+  size_t best = 0;
+  for (size_t i = 1; i < predicted.size(); ++i)
+    if (predicted[i].second < predicted[best].second) best = i;
+  CompositorChoice choice;
+  choice.name = predicted[best].first;
+  choice.seconds = predicted[best].second;
+  choice.reason = choice.name + ": predicted " + ms(choice.seconds) + " vs";
+  const char* sep = " ";
+  for (size_t i = 0; i < predicted.size(); ++i) {
+    if (i == best) continue;
+    choice.reason += sep + predicted[i].first + " " + ms(predicted[i].second);
+    sep = ", ";
+  }
+  char inputs[200];
+  std::snprintf(inputs, sizeof inputs,
+                " (P=%d, %dx%d, active %.1f%%, alpha %.3g us, beta %.3g MB/s, gamma %.3g Mpx/s)",
+                ranks, width, height, 100 * std::clamp(f, 0.0, 1.0), c.alpha * 1e6,
+                c.secondsPerByte > 0 ? 1e-6 / c.secondsPerByte : INFINITY,
+                c.secondsPerPixel > 0 ? 1e-6 / c.secondsPerPixel : INFINITY);
+  choice.reason += inputs;
+  return choice;
+}
+
+}  // namespace br

@@ -1,0 +1,42 @@
+// The cost model the auto compositor minimises: predicted seconds of a schedule from the
+// measured latency, bandwidth and blending speed, the rank count, image size and active pixels.
+#pragma once
+#include <string>
+
+#include "composite/Schedule.h"
+
+namespace br {
+
+struct CommCosts {
+  double alpha = 0;            // seconds per message (latency)
+  double secondsPerByte = 0;   // 1 / beta, beta the bandwidth in bytes/s
+  double secondsPerPixel = 0;  // 1 / gamma, gamma the `over` speed in pixels/s
+};
+
+// Predicted seconds of `s`, when every partial image is active over a fraction f of the image
+// (assumed spread independently), and rank 0 sits at position rank0Position:
+//
+//   T = sum over rounds of max over positions p of
+//         alpha * max(m_in, m_out) + max(b_in, b_out) / beta + n_in / gamma
+//     + the same terms for rank 0 receiving every other owned region in the final gather,
+//
+// where m counts p's messages, n_in the active pixels it receives and b the bytes,
+// 16 * active pixels + 40 (header and one run) per message. A transfer of a region of A pixels
+// from a sender whose data composites g partials carries A * d(g) active pixels, with
+// d(g) = 1 - (1 - f)^g; g adds up along the schedule. Messages that the executor skips because
+// the sender's bricks miss the region are not modelled (the model is blind to rects).
+double predictSeconds(const Schedule& s, const CommCosts& c, double activeFraction,
+                      int rank0Position);
+
+struct CompositorChoice {
+  std::string name;
+  std::string reason;  // "binary-swap: predicted 3.1 ms vs direct-send 4.0 ms, ... (inputs)"
+  double seconds = 0;
+};
+
+// The scheduled algorithm (scheduledAlgorithms()) with the least predicted time; ties go to the
+// first listed. A pure function: identical inputs on every rank give an identical choice.
+CompositorChoice chooseCompositor(int ranks, int width, int height, double activeFraction,
+                                  const CommCosts& c, int rank0Position);
+
+}  // namespace br

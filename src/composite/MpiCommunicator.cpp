@@ -1,0 +1,80 @@
+#include "composite/MpiCommunicator.h"
+
+#ifdef BRICKRAY_HAVE_MPI
+#include <climits>
+
+#include "core/Error.h"
+
+namespace br {
+
+MpiCommunicator::MpiCommunicator(MPI_Comm comm) : comm_(comm) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+}
+
+MpiCommunicator::~MpiCommunicator() { flush(); }
+
+void MpiCommunicator::allreduceMax(double* v, int n) {
+  MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, comm_);
+}
+void MpiCommunicator::allreduceMin(double* v, int n) {
+  MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MIN, comm_);
+}
+void MpiCommunicator::allreduceSum(double* v, int n) {
+  MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, comm_);
+}
+
+bool MpiCommunicator::anyFailed(bool failed, std::string& message) {
+  // The lowest failing rank speaks for all: MIN over (failed ? rank : size), then it
+  // broadcasts its message.
+  int me = failed ? rank_ : size_, first = size_;
+  MPI_Allreduce(&me, &first, 1, MPI_INT, MPI_MIN, comm_);
+  if (first == size_) return false;
+  int len = rank_ == first ? int(message.size()) : 0;
+  MPI_Bcast(&len, 1, MPI_INT, first, comm_);
+  message.resize(size_t(len));
+  MPI_Bcast(message.data(), len, MPI_CHAR, first, comm_);
+  return true;
+}
+
+void MpiCommunicator::send(int to, int tag, Bytes message) {
+  if (message.size() > size_t(INT_MAX))
+    throw Error("a compositing message of " + std::to_string(message.size()) +
+                " bytes exceeds MPI's 2 GiB limit; use more ranks or a smaller image");
+  bytesSent_ += message.size();
+  pending_.emplace_back(MPI_REQUEST_NULL, std::move(message));
+  auto& p = pending_.back();
+  MPI_Isend(p.second.data(), int(p.second.size()), MPI_BYTE, to, tag, comm_, &p.first);
+  // Retire finished sends so long schedules do not pile up buffers.
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    int done = 0;
+    MPI_Test(&it->first, &done, MPI_STATUS_IGNORE);
+    it = done ? pending_.erase(it) : std::next(it);
+  }
+}
+
+Bytes MpiCommunicator::recv(int from, int tag) {
+  MPI_Status st;
+  MPI_Probe(from, tag, comm_, &st);
+  int count = 0;
+  MPI_Get_count(&st, MPI_BYTE, &count);
+  Bytes b(static_cast<size_t>(count));
+  MPI_Recv(b.data(), count, MPI_BYTE, from, tag, comm_, MPI_STATUS_IGNORE);
+  return b;
+}
+
+void MpiCommunicator::flush() {
+  for (auto& p : pending_) MPI_Wait(&p.first, MPI_STATUS_IGNORE);
+  pending_.clear();
+}
+
+void MpiCommunicator::barrier() { MPI_Barrier(comm_); }
+
+MpiSession::MpiSession(int* argc, char*** argv) {
+  int provided = 0;
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+}
+MpiSession::~MpiSession() { MPI_Finalize(); }
+
+}  // namespace br
+#endif

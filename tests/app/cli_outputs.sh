@@ -1,0 +1,91 @@
+# Output files as a user meets them: an unwritable or odd destination must be refused with one
+# "brickray: ..." line and exit 1 (2 for a file name brickray cannot tell the format of), with
+# nothing left behind; a file brickray did not write is replaced only with --force; PNG, JPEG
+# and the stats file come out well formed. Usage: bash cli_outputs.sh BRICKRAY DATA_DIR
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+br_init "$@"
+
+M=builtin:marschner-lobb:16
+S=(--size 32x24)
+
+# ------------------------------------------------------------------ destinations that cannot work
+br_case; expect_fail "--out into a missing folder" 1 "/nonexistent/dir/x.png.*does not exist" render $M "${S[@]}" --out /nonexistent/dir/x.png
+br_case; echo x >file
+expect_fail "--out below a plain file" 1 "file/x.png" render $M "${S[@]}" --out file/x.png
+br_case; mkdir out.png
+expect_fail "--out that is a folder" 1 "out.png.*folder" render $M "${S[@]}" --out out.png
+br_case; mkdir out
+expect_fail "--out that is a folder without extension" 2 "out.*must end in .png, .jpg or .jpeg" render $M "${S[@]}" --out out
+br_case; expect_fail "--out x.bmp" 2 "x.bmp.*must end in .png, .jpg or .jpeg" render $M "${S[@]}" --out x.bmp
+br_case; expect_fail "--out without extension" 2 "must end in .png" render $M "${S[@]}" --out picture
+br_case; expect_fail "--out empty" 2 "must end in .png" render $M "${S[@]}" --out ""
+if id nobody >/dev/null 2>&1 && runuser -u nobody -- test -x "$BR" 2>/dev/null; then
+  br_case  # owned by root, mode 755: nobody cannot create files in it
+  BR_AS=nobody expect_fail "--out into a folder without write permission (as nobody)" 1 "x.png.*permission denied" render $M "${S[@]}" --out x.png
+  br_case
+  BR_AS=nobody expect_fail "--stats into a folder without write permission (as nobody)" 1 "s.json.*permission denied" bench $M "${S[@]}" --frames 1 --stats s.json
+elif [[ $(id -u) -ne 0 ]]; then
+  br_case; chmod 555 "$BR_CASE"
+  expect_fail "--out into a folder without write permission" 1 "x.png.*permission denied" render $M "${S[@]}" --out x.png
+  chmod 755 "$BR_CASE"
+else
+  br_skip "--out into a folder without write permission" "running as root without a user nobody"
+fi
+br_case; mkfifo pipe.png
+BR_TIMEOUT=5 expect_fail "--out that is a FIFO" 1 "pipe.png" render $M "${S[@]}" --out pipe.png
+br_case; mkfifo pipe.json
+BR_TIMEOUT=5 expect_fail "--stats that is a FIFO" 1 "pipe.json" bench $M "${S[@]}" --frames 1 --stats pipe.json
+
+# ------------------------------------------------------------------ files brickray did not write
+br_case; echo "my notes" >notes.png
+expect_fail "--out over a foreign file" 1 "notes.png.*not written by brickray.*--force" render $M "${S[@]}" --out notes.png
+"$BR_PY" - "$BR_CASE/photo.png" <<'PY'
+import struct, sys, zlib
+def chunk(k, b): return struct.pack('>I', len(b)) + k + b + struct.pack('>I', zlib.crc32(k + b) & 0xffffffff)
+raw = b''.join(b'\x00' + bytes(3 * 4) for y in range(4))
+open(sys.argv[1], 'wb').write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', 4, 4, 8, 2, 0, 0, 0))
+                              + chunk(b'IDAT', zlib.compress(raw)) + chunk(b'IEND', b''))
+PY
+expect_fail "--out over a PNG from another program" 1 "photo.png.*--force" render $M "${S[@]}" --out photo.png
+printf '\xff\xd8\xff\xe0\x00\x10JFIF\x00\x01\x01\x00\x00\x01\x00\x01\x00\x00\xff\xd9' >photo.jpg
+expect_fail "--out over a JPEG from another program" 1 "photo.jpg.*--force" render $M "${S[@]}" --out photo.jpg
+if expect_ok "--out over a foreign file with --force" render $M "${S[@]}" --out notes.png --force; then
+  expect_png "the forced file is brickray's PNG" notes.png content 32 24
+  expect_ok "--out over brickray's own file without --force" render $M "${S[@]}" --out notes.png
+fi
+if expect_ok "--out over a foreign JPEG with -f" render $M "${S[@]}" --out photo.jpg -f; then
+  expect_ok "--out over brickray's own JPEG without --force" render $M "${S[@]}" --out photo.jpg
+fi
+
+# ------------------------------------------------------------------ stats file
+br_case; mkdir stats
+expect_fail "--stats into a folder (render)" 1 "stats.*directory" render $M "${S[@]}" --out img.png --stats stats
+br_case; mkdir stats
+expect_fail "--stats into a folder (bench)" 1 "stats.*directory" bench $M "${S[@]}" --frames 2 --stats stats
+br_case; expect_fail "--stats into a missing folder" 1 "/nonexistent/dir/s.json.*(does not exist|no such)" bench $M "${S[@]}" --frames 2 --stats /nonexistent/dir/s.json
+br_case; echo '{"mine": true}' >results.json
+expect_fail "--stats over a foreign file" 1 "results.json.*not written by brickray.*--force" bench $M "${S[@]}" --frames 2 --stats results.json
+if expect_ok "--stats over a foreign file with --force" bench $M "${S[@]}" --frames 2 --stats results.json --force; then
+  expect_ok "--stats over brickray's own file without --force" bench $M "${S[@]}" --frames 2 --stats results.json
+fi
+br_case; echo "my scratch file" >s.json.tmp
+if expect_ok "--stats beside a file named like its temporary" bench $M "${S[@]}" --frames 1 --stats s.json; then
+  if [[ "$(cat s.json.tmp 2>/dev/null)" == "my scratch file" ]]; then br_pass "s.json.tmp is left as it was"; else
+    BR_LAST_CMD="" br_fail "s.json.tmp is left as it was" "brickray replaced or removed a file it did not write"
+  fi
+fi
+
+# ------------------------------------------------------------------ formats
+br_case
+if expect_ok "--out x.jpg" render $M "${S[@]}" --out x.jpg; then
+  if [[ $(head -c 3 x.jpg | od -An -tx1 | tr -d ' \n') == ffd8ff ]]; then br_pass "x.jpg starts with FF D8 FF"; else
+    BR_LAST_CMD="" br_fail "x.jpg starts with FF D8 FF" "it starts with $(head -c 3 x.jpg | od -An -tx1)"
+  fi
+fi
+expect_ok "--out x.jpeg" render $M "${S[@]}" --out x.jpeg && [[ -s x.jpeg ]] && br_pass "x.jpeg is written"
+expect_ok "--out X.PNG (upper case)" render $M "${S[@]}" --out X.PNG && expect_png "X.PNG is a PNG" X.PNG content 32 24
+expect_ok "--out into a subfolder" render $M "${S[@]}" --out "$BR_CASE/x.png" && expect_png "subfolder PNG" x.png content 32 24
+leftovers=$(find "$BR_CASE" -name '*tmp*')
+[[ -z "$leftovers" ]] && br_pass "no temporary files are left" || BR_LAST_CMD="" br_fail "no temporary files are left" "$leftovers"
+
+br_finish
