@@ -137,7 +137,9 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
 
   // composite: this rank's bricks in shared memory, then across ranks (result on rank 0).
   t = Clock::now();
-  if (f.image.width != width || f.image.height != height) f.image = Image(width, height);
+  // Only rank 0 holds the full image; the other ranks' memory is their bricks and partials.
+  if (distributed && s.rank != 0) f.image = Image();
+  else if (f.image.width != width || f.image.height != height) f.image = Image(width, height);
   else std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
   if (!distributed) {
     compositeInOrder(partials, order, f.image);
