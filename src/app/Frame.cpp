@@ -138,17 +138,20 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   // composite: this rank's bricks in shared memory, then across ranks (result on rank 0).
   t = Clock::now();
   // Only rank 0 holds the full image; the other ranks' memory is their bricks and partials.
-  if (distributed && s.rank != 0) f.image = Image();
-  else if (f.image.width != width || f.image.height != height) f.image = Image(width, height);
-  else std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
+  if (distributed && s.rank != 0)
+    f.image = Image();
+  else if (f.image.width != width || f.image.height != height)
+    f.image = Image(width, height);
+  else
+    std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
   if (!distributed) {
     compositeInOrder(partials, order, f.image);
   } else {
     f.rankImage.reset(rankRects[size_t(s.rank)]);
     compositeInOrder(partials, order, f.rankImage);
     uint64_t before = comm.bytesSent();
-    f.report = compositor->composite(comm, f.rankImage, ranksInOrder, rankRects, width, height,
-                                     f.image);
+    f.report =
+        compositor->composite(comm, f.rankImage, ranksInOrder, rankRects, width, height, f.image);
     f.bytesSent = double(comm.bytesSent() - before);
   }
   f.times.composite = since(t);

@@ -54,7 +54,8 @@ void addCommon(CLI::App* c, br::Options& o) {
 // True when a launcher (mpirun, srun, another PMI) started this process as an MPI rank; a plain
 // start runs as one process without initialising MPI.
 bool launchedAsRank() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "SLURM_STEP_ID"})
+  for (const char* v :
+       {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "SLURM_STEP_ID"})
     if (std::getenv(v)) return true;
   return false;
 }
@@ -81,7 +82,8 @@ int run(int argc, char** argv, br::Communicator& comm) {
   double tolerance = 1;
   compare->add_option("A", imgA, "first PNG")->required();
   compare->add_option("B", imgB, "second PNG")->required();
-  compare->add_option("--tolerance", tolerance, "largest allowed difference in 1/255 steps (default 1)");
+  compare->add_option("--tolerance", tolerance,
+                      "largest allowed difference in 1/255 steps (default 1)");
   compare->add_option("--diff", diffOut, "write the amplified difference as a PNG");
   // Every rank parses the same command line, so every rank reaches the same verdict here.
   if (argc > 1 && argv[1][0] != '-') {
@@ -113,8 +115,8 @@ int run(int argc, char** argv, br::Communicator& comm) {
       br::Image a = br::readPng(imgA), b = br::readPng(imgB);
       br::ImageDiff d = br::imageDiff(a, b, tolerance);
       if (!diffOut.empty()) br::writeDiffPng(a, b, diffOut);
-      std::cout << "max difference " << d.maxDiff << "/255, " << d.pixelsOver
-                << " pixel(s) over " << tolerance << "/255\n";
+      std::cout << "max difference " << d.maxDiff << "/255, " << d.pixelsOver << " pixel(s) over "
+                << tolerance << "/255\n";
       return d.maxDiff <= tolerance ? 0 : 4;
     }
     br::agree(comm, [&] { br::validate(o); });

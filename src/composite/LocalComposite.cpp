@@ -11,25 +11,26 @@ namespace {
 template <typename Target>
 void blendInto(const std::vector<PartialImage>& partials, const std::vector<int>& order,
                const Rect& area, Target& out) {
-  tbb::parallel_for(tbb::blocked_range<int>(area.y0, area.y1, 8), [&](const tbb::blocked_range<int>& rows) {
-    for (int id : order) {
-      const PartialImage& p = partials[size_t(id)];
-      Rect r = p.rect.intersect({area.x0, rows.begin(), area.x1, rows.end()});
-      if (r.empty()) continue;
-      for (int y = r.y0; y < r.y1; ++y) {
-        float* o = out.pixel(r.x0, y);
-        const float* s = p.pixel(r.x0, y);
-        for (int x = r.x0; x < r.x1; ++x, o += 4, s += 4) {
-          // Front-to-back over: what is already in `o` lies in front of `s`.
-          float t = 1.0f - o[3];
-          o[0] += t * s[0];
-          o[1] += t * s[1];
-          o[2] += t * s[2];
-          o[3] += t * s[3];
-        }
-      }
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<int>(area.y0, area.y1, 8),
+                    [&](const tbb::blocked_range<int>& rows) {
+                      for (int id : order) {
+                        const PartialImage& p = partials[size_t(id)];
+                        Rect r = p.rect.intersect({area.x0, rows.begin(), area.x1, rows.end()});
+                        if (r.empty()) continue;
+                        for (int y = r.y0; y < r.y1; ++y) {
+                          float* o = out.pixel(r.x0, y);
+                          const float* s = p.pixel(r.x0, y);
+                          for (int x = r.x0; x < r.x1; ++x, o += 4, s += 4) {
+                            // Front-to-back over: what is already in `o` lies in front of `s`.
+                            float t = 1.0f - o[3];
+                            o[0] += t * s[0];
+                            o[1] += t * s[1];
+                            o[2] += t * s[2];
+                            o[3] += t * s[3];
+                          }
+                        }
+                      }
+                    });
 }
 
 }  // namespace

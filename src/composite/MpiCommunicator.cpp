@@ -12,7 +12,9 @@ MpiCommunicator::MpiCommunicator(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_size(comm_, &size_);
 }
 
-MpiCommunicator::~MpiCommunicator() { flush(); }
+MpiCommunicator::~MpiCommunicator() {
+  flush();
+}
 
 void MpiCommunicator::allreduceMax(double* v, int n) {
   MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, comm_);
@@ -68,13 +70,17 @@ void MpiCommunicator::flush() {
   pending_.clear();
 }
 
-void MpiCommunicator::barrier() { MPI_Barrier(comm_); }
+void MpiCommunicator::barrier() {
+  MPI_Barrier(comm_);
+}
 
 MpiSession::MpiSession(int* argc, char*** argv) {
   int provided = 0;
   MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
 }
-MpiSession::~MpiSession() { MPI_Finalize(); }
+MpiSession::~MpiSession() {
+  MPI_Finalize();
+}
 
 }  // namespace br
 #endif

@@ -11,7 +11,7 @@ struct View3D {
   Vec3 focus{0, 0, 0};
   Vec3 viewNormal{0, 0, 1};  // from the focus towards the eye
   Vec3 viewUp{0, 1, 0};
-  double viewAngle = 30.0;   // degrees, full vertical angle
+  double viewAngle = 30.0;  // degrees, full vertical angle
   double parallelScale = 1.0;
   double nearPlane = -1.0, farPlane = 1.0;  // offsets from the focus distance
   double imagePan[2] = {0.0, 0.0};          // fraction of the viewport
@@ -54,8 +54,8 @@ class Camera {
   double distance = 1;           // eye to focus
   double halfHeight = 1;         // half the view height at the focus plane
   double halfWidth = 1;
-  double zNear = 0, zFar = 1;    // clip depths along forward, from the eye
-  double panX = 0, panY = 0;     // in pixels: the focus projects to (W/2 + panX, H/2 - panY)
+  double zNear = 0, zFar = 1;  // clip depths along forward, from the eye
+  double panX = 0, panY = 0;   // in pixels: the focus projects to (W/2 + panX, H/2 - panY)
 };
 
 }  // namespace br

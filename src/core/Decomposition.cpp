@@ -86,7 +86,9 @@ void order(const Decomposition& d, const VolumeInfo& info, const Camera& cam, in
 
 }  // namespace
 
-Decomposition kdDecompose(const VolumeInfo& info, int count) { return kdDecompose(info, count, 1); }
+Decomposition kdDecompose(const VolumeInfo& info, int count) {
+  return kdDecompose(info, count, 1);
+}
 
 Decomposition kdDecompose(const VolumeInfo& info, int ranks, int perRank) {
   if (ranks < 1 || perRank < 1) throw UsageError("the number of bricks must be at least 1");
@@ -110,7 +112,8 @@ std::vector<int> rankOrder(const Decomposition& d, const std::vector<int>& brick
   return out;
 }
 
-std::vector<int> visibilityOrder(const Decomposition& d, const VolumeInfo& info, const Camera& cam) {
+std::vector<int> visibilityOrder(const Decomposition& d, const VolumeInfo& info,
+                                 const Camera& cam) {
   std::vector<int> out;
   out.reserve(d.bricks.size());
   if (!d.nodes.empty()) order(d, info, cam, 0, out);

@@ -10,10 +10,10 @@ namespace br {
 
 struct Decomposition {
   struct Node {
-    int axis = -1;      // split axis, -1 for a leaf
-    int64_t split = 0;  // cell index of the split plane
+    int axis = -1;               // split axis, -1 for a leaf
+    int64_t split = 0;           // cell index of the split plane
     int lower = -1, upper = -1;  // children (node indices)
-    int brick = -1;     // leaf: brick index
+    int brick = -1;              // leaf: brick index
   };
   std::vector<Box3i> bricks;  // owned cells per brick, index = brick id
   std::vector<Node> nodes;    // nodes[0] is the root

@@ -45,15 +45,16 @@ template <typename A, typename B>
 
 }  // namespace br
 
-#define BR_CHECK(cond)                                                                 \
-  do {                                                                                 \
+#define BR_CHECK(cond)                                                                  \
+  do {                                                                                  \
     if (!(cond)) ::br::detail::checkFailed(__FILE__, __LINE__, #cond, "false", "true"); \
   } while (0)
-#define BR_CHECK_OP(a, op, b)                                                                  \
-  do {                                                                                         \
-    const auto& br_a_ = (a);                                                                   \
-    const auto& br_b_ = (b);                                                                   \
-    if (!(br_a_ op br_b_)) ::br::detail::checkFailed(__FILE__, __LINE__, #a " " #op " " #b, br_a_, br_b_); \
+#define BR_CHECK_OP(a, op, b)                                                         \
+  do {                                                                                \
+    const auto& br_a_ = (a);                                                          \
+    const auto& br_b_ = (b);                                                          \
+    if (!(br_a_ op br_b_))                                                            \
+      ::br::detail::checkFailed(__FILE__, __LINE__, #a " " #op " " #b, br_a_, br_b_); \
   } while (0)
 #define BR_CHECK_EQ(a, b) BR_CHECK_OP(a, ==, b)
 #define BR_CHECK_LE(a, b) BR_CHECK_OP(a, <=, b)

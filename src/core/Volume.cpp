@@ -9,27 +9,39 @@ namespace br {
 size_t scalarSize(ScalarType t) {
   switch (t) {
     case ScalarType::UInt8:
-    case ScalarType::Int8: return 1;
+    case ScalarType::Int8:
+      return 1;
     case ScalarType::UInt16:
-    case ScalarType::Int16: return 2;
+    case ScalarType::Int16:
+      return 2;
     case ScalarType::UInt32:
     case ScalarType::Int32:
-    case ScalarType::Float32: return 4;
-    case ScalarType::Float64: return 8;
+    case ScalarType::Float32:
+      return 4;
+    case ScalarType::Float64:
+      return 8;
   }
   return 0;
 }
 
 const char* scalarName(ScalarType t) {
   switch (t) {
-    case ScalarType::UInt8: return "uint8";
-    case ScalarType::Int8: return "int8";
-    case ScalarType::UInt16: return "uint16";
-    case ScalarType::Int16: return "int16";
-    case ScalarType::UInt32: return "uint32";
-    case ScalarType::Int32: return "int32";
-    case ScalarType::Float32: return "float32";
-    case ScalarType::Float64: return "float64";
+    case ScalarType::UInt8:
+      return "uint8";
+    case ScalarType::Int8:
+      return "int8";
+    case ScalarType::UInt16:
+      return "uint16";
+    case ScalarType::Int16:
+      return "int16";
+    case ScalarType::UInt32:
+      return "uint32";
+    case ScalarType::Int32:
+      return "int32";
+    case ScalarType::Float32:
+      return "float32";
+    case ScalarType::Float64:
+      return "float64";
   }
   return "?";
 }
@@ -54,9 +66,13 @@ std::optional<ScalarType> parseScalarName(std::string_view s) {
   return std::nullopt;
 }
 
-bool isFloating(ScalarType t) { return t == ScalarType::Float32 || t == ScalarType::Float64; }
+bool isFloating(ScalarType t) {
+  return t == ScalarType::Float32 || t == ScalarType::Float64;
+}
 
-const char* centeringName(Centering c) { return c == Centering::Nodal ? "nodal" : "zonal"; }
+const char* centeringName(Centering c) {
+  return c == Centering::Nodal ? "nodal" : "zonal";
+}
 
 Vec3i VolumeInfo::cells() const {
   Vec3i c;
@@ -77,7 +93,9 @@ Box3d VolumeInfo::domain() const {
   return b;
 }
 
-double VolumeInfo::minSpacing() const { return std::min({spacing.x, spacing.y, spacing.z}); }
+double VolumeInfo::minSpacing() const {
+  return std::min({spacing.x, spacing.y, spacing.z});
+}
 
 Box3i storedBox(const VolumeInfo& info, const Box3i& owned, int ghost) {
   // Samples in owned cells [c0, c1) interpolate values c0..c1 (nodal) or c0-1..c1 (zonal, between

@@ -27,15 +27,15 @@ struct VolumeInfo {
   Vec3i dims;  // values per axis (points for nodal data, cells for zonal data)
   ScalarType type = ScalarType::Float32;
   Centering centering = Centering::Nodal;
-  Vec3 origin;                 // world position of value 0 (nodal) or of the domain corner (zonal)
+  Vec3 origin;  // world position of value 0 (nodal) or of the domain corner (zonal)
   Vec3 spacing{1.0, 1.0, 1.0};
   // Physical value = stored value * valueScale + valueOffset (NIfTI scl_slope/scl_inter),
   // so bricks keep the file's scalar type.
   double valueScale = 1.0, valueOffset = 0.0;
-  std::string variable = "value";       // the variable being read
-  std::vector<std::string> variables;   // every variable in the input
+  std::string variable = "value";      // the variable being read
+  std::vector<std::string> variables;  // every variable in the input
   int timeSteps = 1;
-  int timeStep = 0;                     // the time step being read
+  int timeStep = 0;  // the time step being read
 
   // World-space domain: nodal spans origin..origin+(n-1)*spacing, zonal origin..origin+n*spacing.
   // A nodal axis with one value gets a slab one spacing thick centred on it, so that a
@@ -50,7 +50,8 @@ struct VolumeInfo {
 // Value indices a brick must hold to sample its owned cells [owned.lo, owned.hi) exactly as the
 // undivided volume would, plus `ghost` extra layers for gradients; clamped to the volume.
 Box3i storedBox(const VolumeInfo& info, const Box3i& ownedCells, int ghost);
-// World-space box of owned cells (computed the same way for every brick so shared faces match bit for bit).
+// World-space box of owned cells (computed the same way for every brick so shared faces match bit
+// for bit).
 Box3d cellsToWorld(const VolumeInfo& info, const Box3i& cells);
 
 }  // namespace br

@@ -323,7 +323,8 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
         // Two vectors of samples before blending, so their gathers overlap.
         size_t n = size_t(std::min<int64_t>(int64_t(2 * lanes), kEnd - k));
         Classify<T, kShade>(d, p, k, phi, ax, bx, light, run, 0);
-        if (n > lanes) Classify<T, kShade>(d, p, k + int64_t(lanes), phi, ax, bx, light, run, lanes);
+        if (n > lanes)
+          Classify<T, kShade>(d, p, k + int64_t(lanes), phi, ax, bx, light, run, lanes);
         if (!Blend(run, n, tEnd, rgbT, st.samples)) break;
         k += int64_t(n);
       }

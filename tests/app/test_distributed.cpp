@@ -90,7 +90,8 @@ Image renderSingle(VolumeSource& vol, const Case& c, int w, int h) {
 double maxDiff(const Image& a, const Image& b) {
   if (a.rgba.size() != b.rgba.size()) return 1e9;
   double m = 0;
-  for (size_t i = 0; i < a.rgba.size(); ++i) m = std::max(m, double(std::abs(a.rgba[i] - b.rgba[i])));
+  for (size_t i = 0; i < a.rgba.size(); ++i)
+    m = std::max(m, double(std::abs(a.rgba[i] - b.rgba[i])));
   return m;
 }
 
@@ -105,7 +106,8 @@ TEST(Distributed, EveryCompositorAndRankCountEqualsOneProcess) {
         c.rs.ert = 1.0;  // without early termination only float rounding differs: 1/255
         Image want = renderSingle(vol, c, W, H);
         double alpha = 0;
-        for (size_t i = 3; i < want.rgba.size(); i += 4) alpha = std::max(alpha, double(want.rgba[i]));
+        for (size_t i = 3; i < want.rgba.size(); i += 4)
+          alpha = std::max(alpha, double(want.rgba[i]));
         ASSERT_GT(alpha, 0.2) << "the reference image must show something";
         for (int P : {1, 2, 3, 4, 5, 7, 8})
           for (const std::string& name : compositorNames()) {
