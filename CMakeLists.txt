@@ -13,6 +13,10 @@ endif()
 option(BRICKRAY_MPI "Build the MPI communicator (data-distributed rendering)" ON)
 option(BRICKRAY_TESTS "Build the tests" ON)
 option(BRICKRAY_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+# Highway targets left out of the kernel's dynamic dispatch. SSSE3 is never worth it; the
+# sanitizer presets also drop AVX2 and SSE4 (AVX-512 and the baseline remain), because
+# instrumenting every target of the kernel takes the better part of an hour on 2 cores.
+set(BRICKRAY_HWY_DISABLED_TARGETS "HWY_SSSE3" CACHE STRING "Highway targets not compiled")
 
 find_package(hwy REQUIRED)
 find_package(TBB REQUIRED)
@@ -42,6 +46,8 @@ brickray_stage(core nlohmann_json::nlohmann_json)
 brickray_stage(read brickray_core ZLIB::ZLIB TBB::tbb)
 target_include_directories(brickray_read PRIVATE ${NIFTI1_INCLUDE_DIR})
 brickray_stage(render brickray_core hwy::hwy TBB::tbb)
+target_compile_definitions(brickray_render PRIVATE
+  "HWY_DISABLED_TARGETS=(${BRICKRAY_HWY_DISABLED_TARGETS})")
 brickray_stage(composite brickray_render TBB::tbb)
 brickray_stage(deliver brickray_composite PNG::PNG JPEG::JPEG)
 if(BRICKRAY_MPI)
