@@ -250,6 +250,7 @@ void checkImagePath(const std::string& path, bool force) {
   struct stat st;
   if (::stat(path.c_str(), &st) == 0) {
     if (S_ISDIR(st.st_mode)) cannotWrite(path, "it is a folder");
+    // A FIFO, device or socket would block or be clobbered: images go to regular files only.
     if (!S_ISREG(st.st_mode)) cannotWrite(path, "it is not a regular file");
     if (!force && !writtenByBrickray(path))
       throw OutputError("\"" + path +
@@ -270,17 +271,11 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
   BR_CHECK(img.width > 0 && img.height > 0);
   BR_CHECK_EQ(img.rgba.size(), size_t(img.width) * size_t(img.height) * 4);
 
+  checkImagePath(path, force);
   struct stat st;
   int keepMode = -1;
-  if (::stat(path.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode)) cannotWrite(path, "it is a folder");
-    // A FIFO, device or socket would block or be clobbered: images go to regular files only.
-    if (!S_ISREG(st.st_mode)) cannotWrite(path, "it is not a regular file");
-    if (!force && !writtenByBrickray(path))
-      throw OutputError("\"" + path +
-                        "\" exists and was not written by brickray; pass --force to overwrite.");
+  if (::stat(path.c_str(), &st) == 0)
     keepMode = int(st.st_mode & 07777);  // keep the permissions of the file being replaced
-  }
 
   // The background is applied here and nowhere else: partial and composited images stay
   // premultiplied and transparent where nothing was hit.
