@@ -32,6 +32,9 @@ if(BRICKRAY_MPI)
   foreach(script ${_mpi})
     get_filename_component(_n ${script} NAME_WE)
     add_test(NAME mpi.${_n} COMMAND bash ${script} $<TARGET_FILE:brickray>)
-    set_tests_properties(mpi.${_n} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+    # OpenMPI's own start-up allocations (strdup in dlopened MCA components) are never freed, so
+    # LeakSanitizer fails every rank of an asan build at exit; address and UB checks stay on.
+    set_tests_properties(mpi.${_n} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   endforeach()
 endif()
