@@ -202,6 +202,7 @@ def main():
     ny = args.frames - nx
     frame_s = []
     cpu_s = []
+    draw_s = []  # the mapper's own TimeToDraw: ray casting + drawing its image, no window clear/swap
     busy0, own0 = system_busy_s(), own_cpu_s()
     for i in range(args.frames):
         if i < nx:
@@ -213,6 +214,7 @@ def main():
         win.Render()
         frame_s.append(time.perf_counter() - t0)
         cpu_s.append(time.process_time() - c0)
+        draw_s.append(mapper.GetTimeToDraw())
     busy1, own1 = system_busy_s(), own_cpu_s()
     # CPU time that *other* processes (and Xvfb) used while the frames ran: a contamination check.
     other_cpu = (busy1 - busy0) - (own1 - own0) if busy0 is not None else float("nan")
@@ -238,6 +240,9 @@ def main():
         "min_frame_s": min(frame_s) if frame_s else 0.0,
         "max_frame_s": max(frame_s) if frame_s else 0.0,
         "fps": 1.0 / mean if mean > 0 else 0.0,
+        "mapper_time_to_draw_mean_s": sum(draw_s) / len(draw_s) if draw_s else 0.0,
+        "mapper_time_to_draw_median_s": statistics.median(draw_s) if draw_s else 0.0,
+        "mapper_time_to_draw_s": draw_s,
         "frames_wall_s": sum(frame_s),
         "frames_own_cpu_s": sum(cpu_s),
         "frames_other_cpu_s": other_cpu,
@@ -250,6 +255,8 @@ def main():
           % (read_s, first_render_s, read_s + first_render_s))
     print("frames %d: mean %.4f s, median %.4f s, min %.4f s, max %.4f s, %.3f fps"
           % (args.frames, mean, med, res["min_frame_s"], res["max_frame_s"], res["fps"]))
+    print("mapper TimeToDraw (ray cast + image draw, inside Render): mean %.4f s, median %.4f s"
+          % (res["mapper_time_to_draw_mean_s"], res["mapper_time_to_draw_median_s"]))
     print("frames wall %.2f s, own cpu %.2f s (%.2f cores busy), other processes' cpu %.2f s"
           % (sum(frame_s), sum(cpu_s), sum(cpu_s) / max(sum(frame_s), 1e-9), other_cpu))
     if args.json:
