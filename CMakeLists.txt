@@ -31,6 +31,18 @@ find_path(NIFTI1_INCLUDE_DIR nifti1.h PATH_SUFFIXES nifti REQUIRED)
 if(BRICKRAY_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
 endif()
+# HDF5 and NetCDF: Debian's MPI builds (parallel HDF5, netCDF-4 over it) with MPI, the serial
+# ones without, so that one process never loads two HDF5 libraries.
+find_package(PkgConfig REQUIRED)
+if(BRICKRAY_MPI)
+  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+  pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf-mpi)
+else()
+  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+  pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+endif()
+# expat: the XML parser VTK's own readers use, here for the header of .vti files.
+find_package(EXPAT REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
@@ -43,7 +55,8 @@ function(brickray_stage name)
 endfunction()
 
 brickray_stage(core nlohmann_json::nlohmann_json)
-brickray_stage(read brickray_core ZLIB::ZLIB TBB::tbb)
+brickray_stage(read brickray_core ZLIB::ZLIB TBB::tbb PkgConfig::HDF5 PkgConfig::NETCDF
+  EXPAT::EXPAT)
 target_include_directories(brickray_read PRIVATE ${NIFTI1_INCLUDE_DIR})
 brickray_stage(render brickray_core hwy::hwy TBB::tbb)
 target_compile_definitions(brickray_render PRIVATE
@@ -51,6 +64,9 @@ target_compile_definitions(brickray_render PRIVATE
 brickray_stage(composite brickray_render TBB::tbb)
 brickray_stage(deliver brickray_composite PNG::PNG JPEG::JPEG)
 if(BRICKRAY_MPI)
+  # The read stage uses MPI-IO and parallel HDF5; compositing uses point-to-point messages.
+  target_link_libraries(brickray_read PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(brickray_read PUBLIC BRICKRAY_HAVE_MPI=1)
   target_link_libraries(brickray_composite PUBLIC MPI::MPI_CXX)
   target_compile_definitions(brickray_composite PUBLIC BRICKRAY_HAVE_MPI=1)
 endif()

@@ -25,6 +25,7 @@ class MpiCommunicator final : public Communicator {
   Bytes recv(int from, int tag) override;
   void flush() override;
   void barrier() override;
+  const void* mpiComm() const override { return &comm_; }
 
  private:
   MPI_Comm comm_;

@@ -35,6 +35,9 @@ class Communicator {
   virtual void barrier() = 0;
   // Bytes this rank has passed to send() since construction (compositing traffic in stats).
   uint64_t bytesSent() const { return bytesSent_; }
+  // The MPI_Comm this communicator wraps (a pointer to it), or null when it is not MPI: the
+  // read stage hands it to MPI-IO and parallel HDF5 without core depending on MPI.
+  virtual const void* mpiComm() const { return nullptr; }
 
  protected:
   uint64_t bytesSent_ = 0;

@@ -18,6 +18,16 @@ std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions
 // NIfTI-1 .nii / .nii.gz (NiftiReader.cpp).
 std::unique_ptr<VolumeSource> openNifti(const std::string& path, const OpenOptions& options);
 
+// NRRD .nrrd (attached header) and .nhdr (detached) files (NrrdReader.cpp).
+std::unique_ptr<VolumeSource> openNrrd(const std::string& path, const OpenOptions& options);
+// VTK image data: XML .vti and legacy .vtk STRUCTURED_POINTS (VtkReader.cpp).
+std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions& options);
+std::unique_ptr<VolumeSource> openVtkLegacy(const std::string& path, const OpenOptions& options);
+// HDF5 file.h5[:/group/dataset] (Hdf5Reader.cpp).
+std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptions& options);
+// NetCDF classic and netCDF-4 .nc files (NetcdfReader.cpp).
+std::unique_ptr<VolumeSource> openNetcdf(const std::string& path, const OpenOptions& options);
+
 // Throws UsageError unless options name a variable and a time step the input has.
 void checkOptions(const VolumeInfo& info, const OpenOptions& options, const std::string& input);
 

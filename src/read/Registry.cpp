@@ -33,12 +33,38 @@ bool isNifti(const std::string& s) {
   return endsWithNoCase(s, ".nii") || endsWithNoCase(s, ".nii.gz");
 }
 
+bool isNrrd(const std::string& s) {
+  return endsWithNoCase(s, ".nrrd") || endsWithNoCase(s, ".nhdr");
+}
+bool isVti(const std::string& s) {
+  return endsWithNoCase(s, ".vti");
+}
+bool isVtkLegacy(const std::string& s) {
+  return endsWithNoCase(s, ".vtk");
+}
+// file.h5, file.h5:/group/name (and .hdf5, .he5): the dataset path follows the last ".h5:".
+bool isHdf5(const std::string& s) {
+  for (const char* ext : {".h5", ".hdf5", ".he5", ".hdf"}) {
+    if (endsWithNoCase(s, ext)) return true;
+    if (upperCase(s).find(upperCase(std::string(ext) + ":")) != std::string::npos) return true;
+  }
+  return false;
+}
+bool isNetcdf(const std::string& s) {
+  return endsWithNoCase(s, ".nc") || endsWithNoCase(s, ".nc4") || endsWithNoCase(s, ".cdf");
+}
+
 // Order matters only for the builtin prefix, which wins over any extension.
 constexpr Format kFormats[] = {
     {"builtin", isBuiltin, openBuiltin},
     {"raw", isRaw, openRaw},
     {"bov", isBov, openBov},
     {"nifti", isNifti, openNifti},
+    {"nrrd", isNrrd, openNrrd},
+    {"vti", isVti, openVti},
+    {"vtk", isVtkLegacy, openVtkLegacy},
+    {"hdf5", isHdf5, openHdf5},
+    {"netcdf", isNetcdf, openNetcdf},
 };
 
 }  // namespace
@@ -79,7 +105,8 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& input, const OpenOpt
     throw InputError("Cannot open '" + input + "': " + std::strerror(errno) + ".");
   throw InputError("'" + input +
                    "' is not a format brickray reads: name a .raw (name_XxYxZ_type.raw), .bov, "
-                   ".nii or .nii.gz file, or builtin:NAME with NAME one of " +
+                   ".nii, .nii.gz, .nrrd, .nhdr, .vti, .vtk, .h5 or .nc file, or builtin:NAME "
+                   "with NAME one of " +
                    builtinNames() + ".");
 }
 

@@ -5,9 +5,27 @@
 #include <string>
 #include <vector>
 
+#include "core/Communicator.h"
 #include "core/Volume.h"
 
 namespace br {
+
+// How the ranks of a distributed job read their parts of one file (--io). Collective: MPI-IO
+// two-phase reads (MPI_File_read_all, or the format library's collective transfer); independent:
+// each rank reads its own boxes with no coordination.
+enum class IoMode { Collective, Independent };
+
+// The job a read belongs to: readBoxes() is collective over `comm` when it has several ranks.
+struct IoContext {
+  Communicator* comm = nullptr;  // null: one process
+  IoMode mode = IoMode::Collective;
+};
+
+// One box of values to read and where it goes (box.count() * scalarSize bytes).
+struct BoxRead {
+  Box3i box;
+  void* dst = nullptr;
+};
 
 struct OpenOptions {
   std::string variable;  // empty: the input's first (or only) variable
@@ -22,6 +40,15 @@ class VolumeSource {
   // scalar type, x fastest, into dst (box.count() * scalarSize(info().type) bytes).
   // Throws InputError when the data cannot be read. Safe to call from one thread at a time.
   virtual void read(const Box3i& box, void* dst) = 0;
+  // Reads this rank's boxes, in parallel with the other ranks of io.comm. Collective: every rank
+  // calls it once, each with its own (possibly empty) list. A failure on any rank is reported
+  // only after every rank has finished the collective calls, so that no rank waits forever; the
+  // ranks that failed throw InputError (callers reach one verdict with agree()). The default
+  // reads each box with read(), which needs no coordination.
+  virtual void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) {
+    (void)io;
+    for (const BoxRead& r : reads) read(r.box, r.dst);
+  }
 
   // Short name of the format the values come from ("raw", "bov", "nifti-1 (gzip)", "builtin
   // marschner-lobb"), for `brickray info` and the stats file.
