@@ -61,7 +61,8 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
   });
   s.rank = comm.rank();
   s.ranks = comm.size();
-  double range[2] = {1e300, 1e300};  // {min, -max} so one allreduceMin serves both
+  // Every rank allocates its bricks, then all ranks read together (collective I/O needs each
+  // rank in the same call), and only then are the bricks' value ranges taken.
   agree(comm, [&] {
     for (size_t id = 0; id < s.decomposition.bricks.size(); ++id) {
       if (s.decomposition.rankOf(int(id)) != comm.rank()) continue;
@@ -72,12 +73,21 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
       b.world = cellsToWorld(s.info, b.owned);
       b.type = s.info.type;
       b.allocate();
-      src.read(b.stored, b.data.data());
+      s.bricks.push_back(std::move(b));
+    }
+  });
+  agree(comm, [&] {
+    std::vector<BoxRead> reads;
+    for (Brick& b : s.bricks) reads.push_back({b.stored, b.data.data()});
+    src.readBoxes(reads, IoContext{&comm, o.io});
+  });
+  double range[2] = {1e300, 1e300};  // {min, -max} so one allreduceMin serves both
+  agree(comm, [&] {
+    for (Brick& b : s.bricks) {
       computeValueRange(b, s.info);
       if (b.hasValues)
         range[0] = std::min(range[0], b.minValue), range[1] = std::min(range[1], -b.maxValue);
       s.cells.emplace_back(b, s.info);
-      s.bricks.push_back(std::move(b));
     }
   });
   comm.allreduceMin(range, 2);

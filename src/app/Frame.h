@@ -25,7 +25,8 @@ struct SceneOptions {
   TransferFunctionSpec transfer;
   int bricksPerRank = 1;
   int ghost = 1;
-  Vec3 axisScales{1, 1, 1};  // View3D axis3DScales: scale world x, y, z
+  Vec3 axisScales{1, 1, 1};        // View3D axis3DScales: scale world x, y, z
+  IoMode io = IoMode::Collective;  // --io: how ranks share the file
 };
 
 // What lives across frames: this rank's bricks, their macrocells and the classification inputs.

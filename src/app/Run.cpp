@@ -79,6 +79,7 @@ void validate(Options& o) {
   oneOf(std::string("--compositor"), o.compositor,
         {"auto", "direct-send", "binary-swap", "radix-k", "tree", "reduce"});
   oneOf(std::string("--io"), o.io, {"collective", "independent"});
+  o.scene.io = o.io == "independent" ? IoMode::Independent : IoMode::Collective;
   if (o.rendererName != "brickray")
     throw UsageError("--renderer " + o.rendererName +
                      " is not available; this build has the brickray ray caster only");

@@ -1,6 +1,8 @@
 // The read stage's interface: a volume source reports its metadata and reads any sub-box of
 // values, so that each brick (and later each rank) reads only what it holds.
 #pragma once
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +21,12 @@ enum class IoMode { Collective, Independent };
 struct IoContext {
   Communicator* comm = nullptr;  // null: one process
   IoMode mode = IoMode::Collective;
+  // When set, readers add the bytes of values they have delivered as they go (at least once per
+  // box, more often for large boxes), for the progress line on a terminal.
+  std::atomic<int64_t>* progressBytes = nullptr;
+  void addProgress(int64_t bytes) const {
+    if (progressBytes) progressBytes->fetch_add(bytes, std::memory_order_relaxed);
+  }
 };
 
 // One box of values to read and where it goes (box.count() * scalarSize bytes).
@@ -46,8 +54,10 @@ class VolumeSource {
   // ranks that failed throw InputError (callers reach one verdict with agree()). The default
   // reads each box with read(), which needs no coordination.
   virtual void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) {
-    (void)io;
-    for (const BoxRead& r : reads) read(r.box, r.dst);
+    for (const BoxRead& r : reads) {
+      read(r.box, r.dst);
+      io.addProgress(r.box.count() * int64_t(scalarSize(info().type)));
+    }
   }
 
   // Short name of the format the values come from ("raw", "bov", "nifti-1 (gzip)", "builtin

@@ -14,11 +14,11 @@ TEST(Registry, ChoosesTheReaderByName) {
 TEST(Registry, RefusesEmptyMissingAndUnknownInputs) {
   TempDir dir;
   EXPECT_TRUE(throwsWith<UsageError>([] { openVolume(""); }, {"No input"}));
-  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("scan.vti")); },
-                                     {"Cannot open", "scan.vti", "No such file"}));
-  writeText(dir.file("scan.vti"), "<VTKFile/>");
-  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("scan.vti")); },
-                                     {"scan.vti", "not a format brickray reads", ".bov"}));
+  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("scan.xyz")); },
+                                     {"Cannot open", "scan.xyz", "No such file"}));
+  writeText(dir.file("scan.xyz"), "<VTKFile/>");
+  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("scan.xyz")); },
+                                     {"scan.xyz", "not a format brickray reads", ".bov"}));
 }
 
 TEST(Registry, SingleStepInputsRefuseOtherTimeStepsAndVariables) {
