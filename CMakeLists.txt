@@ -34,12 +34,16 @@ endif()
 # HDF5 and NetCDF: Debian's MPI builds (parallel HDF5, netCDF-4 over it) with MPI, the serial
 # ones without, so that one process never loads two HDF5 libraries.
 find_package(PkgConfig REQUIRED)
+# (Distinct prefixes: both variants link "-lhdf5", and pkg-config's cached library paths are
+# named after the prefix, so a build folder switched between them must not reuse the other's.)
 if(BRICKRAY_MPI)
-  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
-  pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf-mpi)
+  pkg_check_modules(HDF5_MPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
+  pkg_check_modules(NETCDF_MPI REQUIRED IMPORTED_TARGET netcdf-mpi)
+  set(BRICKRAY_HDF5 PkgConfig::HDF5_MPI PkgConfig::NETCDF_MPI)
 else()
-  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
-  pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+  pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
+  pkg_check_modules(NETCDF_SERIAL REQUIRED IMPORTED_TARGET netcdf)
+  set(BRICKRAY_HDF5 PkgConfig::HDF5_SERIAL PkgConfig::NETCDF_SERIAL)
 endif()
 # expat: the XML parser VTK's own readers use, here for the header of .vti files.
 find_package(EXPAT REQUIRED)
@@ -55,8 +59,7 @@ function(brickray_stage name)
 endfunction()
 
 brickray_stage(core nlohmann_json::nlohmann_json)
-brickray_stage(read brickray_core ZLIB::ZLIB TBB::tbb PkgConfig::HDF5 PkgConfig::NETCDF
-  EXPAT::EXPAT)
+brickray_stage(read brickray_core ZLIB::ZLIB TBB::tbb ${BRICKRAY_HDF5} EXPAT::EXPAT)
 target_include_directories(brickray_read PRIVATE ${NIFTI1_INCLUDE_DIR})
 brickray_stage(render brickray_core hwy::hwy TBB::tbb)
 target_compile_definitions(brickray_render PRIVATE

@@ -31,7 +31,7 @@ if(BRICKRAY_MPI)
   file(GLOB _mpi CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_*.sh)
   foreach(script ${_mpi})
     get_filename_component(_n ${script} NAME_WE)
-    add_test(NAME mpi.${_n} COMMAND bash ${script} $<TARGET_FILE:brickray>)
+    add_test(NAME mpi.${_n} COMMAND bash ${script} $<TARGET_FILE:brickray> ${BRICKRAY_DATA_DIR})
     # OpenMPI's own start-up allocations (strdup in dlopened MCA components) are never freed, so
     # LeakSanitizer fails every rank of an asan build at exit; address and UB checks stay on.
     set_tests_properties(mpi.${_n} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE

@@ -8,6 +8,8 @@
 
 #include "composite/LocalComposite.h"
 #include "core/Error.h"
+#include "deliver/StatsFile.h"
+#include "app/Progress.h"
 #include "app/Verdict.h"
 #include "render/Raycaster.h"
 
@@ -36,15 +38,19 @@ Scene loadScene(const SceneOptions& o, Communicator& comm) {
   auto t0 = Clock::now();
   std::unique_ptr<VolumeSource> src;
   agree(comm, [&] { src = openVolume(o.input, o.open); });
+  const double open = since(t0);
   Scene s = loadScene(*src, o, comm);
-  double t = since(t0);
-  comm.allreduceMax(&t, 1);
-  s.readSeconds = t;
+  // read_s: opening the input plus reading this rank's bricks, the slowest rank's; the peak
+  // RSS so far shows whether any reader held more than its bricks.
+  double m[3] = {open + s.readSeconds, s.readBytes, peakRssBytes()};
+  double total = s.readBytes;
+  comm.allreduceMax(m, 3);
+  comm.allreduceSum(&total, 1);
+  s.readSeconds = m[0], s.readBytesMax = m[1], s.readPeakRssMax = m[2], s.readBytesTotal = total;
   return s;
 }
 
 Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
-  auto t0 = Clock::now();
   Scene s;
   s.input = o.input;
   s.info = src.info();
@@ -76,11 +82,20 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
       s.bricks.push_back(std::move(b));
     }
   });
+  // read: the stage timed on its own (read_s), with a progress line on rank 0's terminal.
+  const auto tRead = Clock::now();
   agree(comm, [&] {
     std::vector<BoxRead> reads;
-    for (Brick& b : s.bricks) reads.push_back({b.stored, b.data.data()});
-    src.readBoxes(reads, IoContext{&comm, o.io});
+    int64_t bytes = 0;
+    for (Brick& b : s.bricks) {
+      reads.push_back({b.stored, b.data.data()});
+      bytes += b.stored.count() * int64_t(scalarSize(s.info.type));
+    }
+    s.readBytes = double(bytes);
+    ReadProgress progress(o.input, bytes, comm.rank() == 0 && ReadProgress::stderrIsTerminal());
+    src.readBoxes(reads, IoContext{&comm, o.io, progress.counter()});
   });
+  s.readSeconds = since(tRead);
   double range[2] = {1e300, 1e300};  // {min, -max} so one allreduceMin serves both
   agree(comm, [&] {
     for (Brick& b : s.bricks) {
@@ -95,7 +110,6 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
   s.lo = s.hasValues ? range[0] : 0;
   s.hi = s.hasValues ? -range[1] : 1;
   if (s.transfer.hasRange) s.lo = s.transfer.lo, s.hi = s.transfer.hi;
-  s.readSeconds = since(t0);
   return s;
 }
 

@@ -37,9 +37,12 @@ struct Scene {
   std::vector<Brick> bricks;  // this rank's bricks (all of them in one process)
   std::vector<MacrocellGrid> cells;
   TransferFunction transfer;
-  double lo = 0, hi = 1;  // value range mapped onto the transfer function
-  bool hasValues = true;  // false when every value is NaN: nothing to draw
-  double readSeconds = 0;
+  double lo = 0, hi = 1;   // value range mapped onto the transfer function
+  bool hasValues = true;   // false when every value is NaN: nothing to draw
+  double readSeconds = 0;  // opening + reading, the slowest rank's (read_s)
+  double readBytes = 0;    // this rank's bytes of values read (its bricks + ghosts)
+  double readBytesMax = 0, readBytesTotal = 0;  // over ranks (loadScene with options)
+  double readPeakRssMax = 0;                    // peak RSS right after the read, the largest rank's
   int rank = 0, ranks = 1;
 };
 

@@ -60,6 +60,9 @@ RunStats baseStats(const Options& o, const Scene& s) {
   r.compositor = "local";  // one rank: bricks composited in shared memory only
   r.simd = o.render.simd == SimdMode::Scalar ? "scalar" : std::string(simdTargetName());
   r.readSeconds = s.readSeconds;
+  r.io = o.io;
+  r.readBytesMax = s.readBytesMax, r.readBytesTotal = s.readBytesTotal;
+  r.readPeakRssMax = s.readPeakRssMax;
   return r;
 }
 

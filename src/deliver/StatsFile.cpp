@@ -66,6 +66,10 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["samples_per_frame"] = s.samplesPerFrame;
   j["samples_per_s"] = s.samplesPerSecond;
   j["read_s"] = s.readSeconds;
+  j["io"] = s.io;
+  j["read_bytes_max"] = s.readBytesMax;
+  j["read_bytes_total"] = s.readBytesTotal;
+  j["read_peak_rss_bytes_max"] = s.readPeakRssMax;
   j["stages_mean_s"] = {{"metadata", s.metadata},
                         {"overhead", s.overhead},
                         {"render", s.render},

@@ -1,13 +1,15 @@
 // VisIt "brick of values" headers: `KEY: value` lines describing one raw brick of one
 // variable. Defaults and spacing follow VisIt's avtBOVFileFormat: nodal unless CENTERING says
 // zonal, BRICK_ORIGIN 0 0 0, BRICK_SIZE 1 1 1 (the whole brick, so spacing = BRICK_SIZE / n for
-// zonal and / (n - 1) for nodal values), BYTE_OFFSET 0. Anything that VisIt would read into a
-// different grid than ours (bricklets, several components) is refused rather than misread.
+// zonal and / (n - 1) for nodal values), BYTE_OFFSET 0. DATA_BRICKLETS splits the data over
+// files named by a DATA_FILE pattern (unless DIVIDE_BRICK keeps one file). Anything that VisIt
+// would read into a different grid than ours (several components) is refused, not misread.
 #include <sys/stat.h>
 
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -15,6 +17,7 @@
 
 #include "core/Error.h"
 #include "read/ByteFile.h"
+#include "read/MpiIo.h"
 #include "read/Parse.h"
 #include "read/Readers.h"
 
@@ -129,6 +132,12 @@ class BovSource final : public VolumeSource {
   std::string formatName() const override { return "bov"; }
   std::vector<double> timeValues() const override { return time_; }
   void read(const Box3i& box, void* dst) override { readBox(*data_, layout_, box, dst); }
+  void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) override {
+    if (canUseMpiIo(io))
+      readBoxesMpiIo(data_->path(), layout_, reads, io);
+    else
+      VolumeSource::readBoxes(reads, io);
+  }
 
  private:
   std::unique_ptr<PlainFile> data_;
@@ -136,6 +145,93 @@ class BovSource final : public VolumeSource {
   ArrayLayout layout_;
   std::vector<double> time_;
 };
+
+// DATA_BRICKLETS without DIVIDE_BRICK: the volume is a grid of equal bricklets, bricklet b (x
+// fastest) in its own file named by the DATA_FILE pattern. A box is read bricklet by bricklet,
+// each part straight from its file; every rank reads its own parts (no MPI-IO across files).
+class BovBrickletSource final : public VolumeSource {
+ public:
+  BovBrickletSource(std::vector<std::string> files, const VolumeInfo& info, const Vec3i& bricklet,
+                    const ArrayLayout& layout, std::vector<double> time)
+      : files_(std::move(files)),
+        info_(info),
+        bricklet_(bricklet),
+        layout_(layout),
+        time_(std::move(time)) {}
+  const VolumeInfo& info() const override { return info_; }
+  std::string formatName() const override { return "bov (bricklets)"; }
+  std::vector<double> timeValues() const override { return time_; }
+  void read(const Box3i& box, void* dst) override {
+    checkBoxInside(box, info_.dims, files_.front());
+    const int64_t vs = int64_t(layout_.valueSize);
+    const Vec3i grid{info_.dims.x / bricklet_.x, info_.dims.y / bricklet_.y,
+                     info_.dims.z / bricklet_.z};
+    const Vec3i out = box.size();
+    std::vector<char> part;
+    for (int64_t bz = box.lo.z / bricklet_.z; bz * bricklet_.z < box.hi.z; ++bz)
+      for (int64_t by = box.lo.y / bricklet_.y; by * bricklet_.y < box.hi.y; ++by)
+        for (int64_t bx = box.lo.x / bricklet_.x; bx * bricklet_.x < box.hi.x; ++bx) {
+          const Vec3i lo{bx * bricklet_.x, by * bricklet_.y, bz * bricklet_.z};
+          Box3i sub{{std::max(box.lo.x, lo.x), std::max(box.lo.y, lo.y), std::max(box.lo.z, lo.z)},
+                    {std::min(box.hi.x, lo.x + bricklet_.x), std::min(box.hi.y, lo.y + bricklet_.y),
+                     std::min(box.hi.z, lo.z + bricklet_.z)}};
+          const Box3i local{{sub.lo.x - lo.x, sub.lo.y - lo.y, sub.lo.z - lo.z},
+                            {sub.hi.x - lo.x, sub.hi.y - lo.y, sub.hi.z - lo.z}};
+          part.resize(size_t(sub.count() * vs));
+          PlainFile file(files_[size_t((bz * grid.y + by) * grid.x + bx)]);
+          readBox(file, layout_, local, part.data());
+          // Scatter the part's rows into the box.
+          const Vec3i s = sub.size();
+          const char* from = part.data();
+          for (int64_t z = sub.lo.z; z < sub.hi.z; ++z)
+            for (int64_t y = sub.lo.y; y < sub.hi.y; ++y, from += s.x * vs) {
+              const int64_t at =
+                  (((z - box.lo.z) * out.y + (y - box.lo.y)) * out.x + (sub.lo.x - box.lo.x)) * vs;
+              std::memcpy(static_cast<char*>(dst) + at, from, size_t(s.x * vs));
+            }
+        }
+  }
+
+ private:
+  std::vector<std::string> files_;  // bricklet b's file, b = (bz * ny + by) * nx + bx
+  VolumeInfo info_;
+  Vec3i bricklet_;
+  ArrayLayout layout_;  // one bricklet file's layout
+  std::vector<double> time_;
+};
+
+// VisIt's DATA_FILE pattern for bricklets: printf with one integer conversion (%d, %04d, ...).
+// Checked here so that a pattern can never format anything but one integer.
+std::optional<std::string> formatBrickletName(const std::string& pattern, int64_t index) {
+  std::string out;
+  int conversions = 0;
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '%') {
+      out += pattern[i];
+      continue;
+    }
+    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      out += '%', ++i;
+      continue;
+    }
+    size_t j = i + 1;
+    const bool zero = j < pattern.size() && pattern[j] == '0';
+    if (zero) ++j;
+    int width = 0;
+    while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])) &&
+           width < 100)
+      width = width * 10 + (pattern[j++] - '0');
+    if (j >= pattern.size() || (pattern[j] != 'd' && pattern[j] != 'i') || ++conversions > 1)
+      return std::nullopt;
+    std::string digits = std::to_string(index);
+    if (int(digits.size()) < width)
+      digits.insert(0, size_t(width) - digits.size(), zero ? '0' : ' ');
+    out += digits;
+    i = j;
+  }
+  if (conversions != 1) return std::nullopt;
+  return out;
+}
 
 }  // namespace
 
@@ -146,8 +242,6 @@ std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions
   // Refuse what would change the grid or the meaning of the values.
   if (const std::string* c = h.find("DATA_COMPONENTS"); c && *c != "1")
     h.fail("DATA_COMPONENTS is " + *c + ", but brickray reads one scalar per value");
-  if (h.find("DATA_BRICKLETS"))
-    h.fail("it splits the data into DATA_BRICKLETS, which brickray does not read");
 
   auto sizeWords = splitWords(h.require("DATA_SIZE"));
   for (int a = 0; a < 3; ++a) {
@@ -222,6 +316,51 @@ std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions
   }
 
   const std::string& dataName = h.require("DATA_FILE");
+  // DIVIDE_BRICK: true keeps one data file (the bricklets only told VisIt how to divide it).
+  bool divide = false;
+  if (const std::string* d = h.find("DIVIDE_BRICK")) {
+    const std::string u = upperCase(*d);
+    if (u != "TRUE" && u != "FALSE" && u != "1" && u != "0")
+      h.fail("DIVIDE_BRICK is '" + *d + "' but must be true or false");
+    divide = u == "TRUE" || u == "1";
+  }
+  if (const std::string* b = h.find("DATA_BRICKLETS"); b && !divide) {
+    auto words = splitWords(*b);
+    Vec3i bricklet;
+    for (int a = 0; a < 3; ++a) {
+      auto n = words.size() == 3 ? parseInt64(words[a]) : std::nullopt;
+      if (!n || *n < 1 || info.dims[a] % *n != 0)
+        h.fail("DATA_BRICKLETS is '" + *b +
+               "' but must be three positive integers that divide "
+               "DATA_SIZE " +
+               dimsText(info.dims));
+      bricklet[a] = *n;
+    }
+    const Vec3i grid{info.dims.x / bricklet.x, info.dims.y / bricklet.y, info.dims.z / bricklet.z};
+    if (grid.product() > 1000000) h.fail("DATA_BRICKLETS makes more than a million bricklet files");
+    auto need = checkedBytes(bricklet, int64_t(scalarSize(info.type)));
+    if (!need || *need > INT64_MAX - offset) h.fail("DATA_BRICKLETS is too large");
+    std::vector<std::string> files;
+    for (int64_t i = 0; i < grid.product(); ++i) {
+      auto name = formatBrickletName(dataName, i);
+      if (!name)
+        h.fail("DATA_FILE '" + dataName +
+               "' must be a pattern with one integer conversion such "
+               "as %d or %04d, which numbers the DATA_BRICKLETS files");
+      const std::string file = (*name)[0] == '/' ? *name : parentFolder(path) + *name;
+      struct stat st {};
+      if (::stat(file.c_str(), &st) != 0)
+        h.fail("its bricklet file '" + file + "' cannot be opened (" + std::strerror(errno) + ")");
+      if (!S_ISREG(st.st_mode) || int64_t(st.st_size) < offset + *need)
+        h.fail("its bricklet file '" + file + "' has " + std::to_string(int64_t(st.st_size)) +
+               " bytes, but BYTE_OFFSET " + std::to_string(offset) + " plus " + dimsText(bricklet) +
+               " " + scalarName(info.type) + " values need " + std::to_string(offset + *need));
+      files.push_back(file);
+    }
+    ArrayLayout layout{offset, bricklet, scalarSize(info.type), bigEndian == hostIsLittleEndian()};
+    return std::make_unique<BovBrickletSource>(std::move(files), info, bricklet, layout,
+                                               std::move(time));
+  }
   const std::string dataPath = dataName[0] == '/' ? dataName : parentFolder(path) + dataName;
   // Name the header in the message when its data file is missing, the usual mistake.
   struct stat st {};

@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <utility>
+#include <vector>
 
 #include "core/Error.h"
 
@@ -126,6 +127,23 @@ void readBox(ByteFile& file, const ArrayLayout& l, const Box3i& box, void* dst) 
   } else if (s.x == nx) {
     for (int64_t z = box.lo.z; z < box.hi.z; ++z, out += s.y * nx * vs)
       file.readAt(at(0, box.lo.y, z), out, s.y * nx * vs);
+  } else if (s.x * 4 >= nx && s.x * vs < (int64_t(64) << 10)) {
+    // Short rows that fill much of the file's rows: one read spans several rows and the gaps
+    // between them (data sieving, as ROMIO does), so that a brick cut in x costs a few large
+    // reads instead of a system call per row. At most 4x the bytes, in a bounce buffer of at
+    // most kSieveBytes.
+    constexpr int64_t kSieveBytes = int64_t(4) << 20;
+    const int64_t rowsPerRead = std::max<int64_t>(1, kSieveBytes / (nx * vs));
+    std::vector<char> bounce;
+    for (int64_t z = box.lo.z; z < box.hi.z; ++z)
+      for (int64_t y = box.lo.y; y < box.hi.y; y += rowsPerRead) {
+        const int64_t rows = std::min(rowsPerRead, box.hi.y - y);
+        const int64_t span = ((rows - 1) * nx + s.x) * vs;
+        bounce.resize(size_t(span));
+        file.readAt(at(box.lo.x, y, z), bounce.data(), span);
+        for (int64_t r = 0; r < rows; ++r, out += s.x * vs)
+          std::memcpy(out, bounce.data() + r * nx * vs, size_t(s.x * vs));
+      }
   } else {
     for (int64_t z = box.lo.z; z < box.hi.z; ++z)
       for (int64_t y = box.lo.y; y < box.hi.y; ++y, out += s.x * vs)

@@ -100,6 +100,11 @@ void printInfo(const std::string& input, const OpenOptions& opts, std::ostream& 
   os << "time step: " << info.timeStep << "\n";
   const auto times = source->timeValues();
   if (size_t(info.timeStep) < times.size()) os << "time: " << times[size_t(info.timeStep)] << "\n";
+  if (times.size() > 1) {
+    os << "times:";
+    for (double t : times) os << " " << t;
+    os << "\n";
+  }
   if (info.valueScale != 1.0 || info.valueOffset != 0.0) {
     os << "value scale: " << info.valueScale << "\n";
     os << "value offset: " << info.valueOffset << "\n";
@@ -109,6 +114,24 @@ void printInfo(const std::string& input, const OpenOptions& opts, std::ostream& 
     os << "range: none (all values are NaN)\n";
   else
     os << "range: " << lo << " " << hi << "\n";
+  // Every other variable's range at the same time step (each read once, slab by slab).
+  if (info.variables.size() > 1) {
+    for (const auto& v : info.variables) {
+      if (v == info.variable) {
+        os << "range of " << v << ": " << lo << " " << hi << "\n";
+        continue;
+      }
+      OpenOptions other = opts;
+      other.variable = v;
+      auto src = openVolume(input, other);
+      const auto [vlo, vhi] = valueRange(*src);
+      os << "range of " << v << ": ";
+      if (std::isnan(vlo))
+        os << "none (all values are NaN)\n";
+      else
+        os << vlo << " " << vhi << "\n";
+    }
+  }
   out << os.str();
 }
 

@@ -5,6 +5,7 @@
 
 #include "core/Error.h"
 #include "read/ByteFile.h"
+#include "read/MpiIo.h"
 #include "read/Parse.h"
 #include "read/Readers.h"
 
@@ -71,6 +72,12 @@ class RawSource final : public VolumeSource {
   const VolumeInfo& info() const override { return info_; }
   std::string formatName() const override { return "raw"; }
   void read(const Box3i& box, void* dst) override { readBox(file_, layout_, box, dst); }
+  void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) override {
+    if (canUseMpiIo(io))
+      readBoxesMpiIo(file_.path(), layout_, reads, io);
+    else
+      VolumeSource::readBoxes(reads, io);
+  }
 
  private:
   PlainFile file_;

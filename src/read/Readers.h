@@ -28,6 +28,9 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptio
 // NetCDF classic and netCDF-4 .nc files (NetcdfReader.cpp).
 std::unique_ptr<VolumeSource> openNetcdf(const std::string& path, const OpenOptions& options);
 
+// VisIt .visit list of files, one per time step (TimeSeriesReader.cpp).
+std::unique_ptr<VolumeSource> openTimeSeries(const std::string& path, const OpenOptions& options);
+
 // Throws UsageError unless options name a variable and a time step the input has.
 void checkOptions(const VolumeInfo& info, const OpenOptions& options, const std::string& input);
 

@@ -54,6 +54,10 @@ bool isNetcdf(const std::string& s) {
   return endsWithNoCase(s, ".nc") || endsWithNoCase(s, ".nc4") || endsWithNoCase(s, ".cdf");
 }
 
+bool isTimeSeries(const std::string& s) {
+  return endsWithNoCase(s, ".visit");
+}
+
 // Order matters only for the builtin prefix, which wins over any extension.
 constexpr Format kFormats[] = {
     {"builtin", isBuiltin, openBuiltin},
@@ -65,6 +69,7 @@ constexpr Format kFormats[] = {
     {"vtk", isVtkLegacy, openVtkLegacy},
     {"hdf5", isHdf5, openHdf5},
     {"netcdf", isNetcdf, openNetcdf},
+    {"visit", isTimeSeries, openTimeSeries},
 };
 
 }  // namespace
@@ -103,11 +108,12 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& input, const OpenOpt
   struct stat st {};
   if (::stat(input.c_str(), &st) != 0)
     throw InputError("Cannot open '" + input + "': " + std::strerror(errno) + ".");
-  throw InputError("'" + input +
-                   "' is not a format brickray reads: name a .raw (name_XxYxZ_type.raw), .bov, "
-                   ".nii, .nii.gz, .nrrd, .nhdr, .vti, .vtk, .h5 or .nc file, or builtin:NAME "
-                   "with NAME one of " +
-                   builtinNames() + ".");
+  throw InputError(
+      "'" + input +
+      "' is not a format brickray reads: name a .raw (name_XxYxZ_type.raw), .bov, "
+      ".nii, .nii.gz, .nrrd, .nhdr, .vti, .vtk, .h5, .nc or .visit file, or builtin:NAME "
+      "with NAME one of " +
+      builtinNames() + ".");
 }
 
 }  // namespace br

@@ -52,13 +52,8 @@ class VolumeSource {
   // calls it once, each with its own (possibly empty) list. A failure on any rank is reported
   // only after every rank has finished the collective calls, so that no rank waits forever; the
   // ranks that failed throw InputError (callers reach one verdict with agree()). The default
-  // reads each box with read(), which needs no coordination.
-  virtual void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) {
-    for (const BoxRead& r : reads) {
-      read(r.box, r.dst);
-      io.addProgress(r.box.count() * int64_t(scalarSize(info().type)));
-    }
-  }
+  // reads each box with read() in z-slabs (so that progress moves), which needs no coordination.
+  virtual void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io);
 
   // Short name of the format the values come from ("raw", "bov", "nifti-1 (gzip)", "builtin
   // marschner-lobb"), for `brickray info` and the stats file.

@@ -1,27 +1,45 @@
 #include "render/MacrocellGrid.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "core/TransferFunction.h"
 
 namespace br {
 namespace {
+// The range of the values in `values` (NaN skipped: every comparison with NaN is false). Integer
+// values compare in their own type, so the inner loop vectorizes; no libm call per value.
 template <typename T>
 void cellRange(const T* v, const Brick& b, const Box3i& values, float& lo, float& hi) {
   Vec3i s = b.stored.size();
-  float l = std::numeric_limits<float>::infinity(), h = -l;
-  for (int64_t z = values.lo.z; z < values.hi.z; ++z)
-    for (int64_t y = values.lo.y; y < values.hi.y; ++y) {
-      const T* row = v + ((z - b.stored.lo.z) * s.y + (y - b.stored.lo.y)) * s.x - b.stored.lo.x;
-      for (int64_t x = values.lo.x; x < values.hi.x; ++x) {
-        float f = float(row[x]);
-        l = std::fmin(l, f);
-        h = std::fmax(h, f);
+  if constexpr (std::is_integral_v<T>) {
+    T l = std::numeric_limits<T>::max(), h = std::numeric_limits<T>::lowest();
+    for (int64_t z = values.lo.z; z < values.hi.z; ++z)
+      for (int64_t y = values.lo.y; y < values.hi.y; ++y) {
+        const T* row = v + ((z - b.stored.lo.z) * s.y + (y - b.stored.lo.y)) * s.x - b.stored.lo.x;
+        for (int64_t x = values.lo.x; x < values.hi.x; ++x) {
+          l = std::min(l, row[x]);
+          h = std::max(h, row[x]);
+        }
       }
-    }
-  lo = l, hi = h;
+    lo = float(l), hi = float(h);
+  } else {
+    float l = std::numeric_limits<float>::infinity(), h = -l;
+    for (int64_t z = values.lo.z; z < values.hi.z; ++z)
+      for (int64_t y = values.lo.y; y < values.hi.y; ++y) {
+        const T* row = v + ((z - b.stored.lo.z) * s.y + (y - b.stored.lo.y)) * s.x - b.stored.lo.x;
+        for (int64_t x = values.lo.x; x < values.hi.x; ++x) {
+          const float f = float(row[x]);
+          l = f < l ? f : l;
+          h = f > h ? f : h;
+        }
+      }
+    lo = l, hi = h;
+  }
 }
 }  // namespace
 
@@ -33,12 +51,11 @@ MacrocellGrid::MacrocellGrid(const Brick& b, const VolumeInfo&) {
   minV.resize(total);
   maxV.resize(total);
   active.assign(total, 1);
-  size_t i = 0;
-  for (int64_t mz = 0; mz < counts.z; ++mz)
+  // Macrocells are independent: z-slabs of them in parallel, each writing only its own entries.
+  tbb::parallel_for(int64_t(0), counts.z, [&](int64_t mz) {
+    size_t i = size_t(mz * counts.y * counts.x);
     for (int64_t my = 0; my < counts.y; ++my)
       for (int64_t mx = 0; mx < counts.x; ++mx, ++i) {
-        // Samples in cells [c0, c1) read values c0-1 .. c1 (zonal) or c0 .. c1 (nodal); one more
-        // layer each side keeps the bound conservative against rounding of sample positions.
         Box3i v;
         int64_t m[3] = {mx, my, mz};
         for (int a = 0; a < 3; ++a) {
@@ -77,6 +94,7 @@ MacrocellGrid::MacrocellGrid(const Brick& b, const VolumeInfo&) {
         minV[i] = lo;
         maxV[i] = hi;
       }
+  });
 }
 
 void MacrocellGrid::classify(float uScale, float uBias, const OpacityRangeQuery& q) {

@@ -1,5 +1,7 @@
 // VisIt BOV headers: spacing for each centering, defaults, big-endian data, byte offsets,
 // data files beside the header, and every header that must be refused.
+#include <cstdio>
+
 #include "read/TestUtil.h"
 
 namespace br::test {
@@ -159,7 +161,16 @@ TEST(Bov, RefusesWhatItDoesNotSupportOrCannotUse) {
   const std::vector<Bad> cases = {
       {ok + "DATA_COMPONENTS: 3\n", {"DATA_COMPONENTS is 3", "one scalar"}},
       {ok + "DATA_COMPONENTS: COMPLEX\n", {"DATA_COMPONENTS is COMPLEX"}},
-      {ok + "DATA_BRICKLETS: 5 2 3\n", {"DATA_BRICKLETS"}},
+      {ok + "DATA_BRICKLETS: 2 2 3\n", {"DATA_BRICKLETS is '2 2 3'", "divide", "5x4x3"}},
+      {ok + "DATA_BRICKLETS: 5 2\n", {"DATA_BRICKLETS is '5 2'"}},
+      {ok + "DATA_BRICKLETS: 5 2 3\n", {"pattern with one integer conversion"}},
+      {"DATA_FILE: b%d_%d.bin\nDATA_SIZE: 5 4 3\nDATA_FORMAT: FLOAT\nDATA_BRICKLETS: 5 2 3\n",
+       {"pattern with one integer conversion"}},
+      {"DATA_FILE: b%s.bin\nDATA_SIZE: 5 4 3\nDATA_FORMAT: FLOAT\nDATA_BRICKLETS: 5 2 3\n",
+       {"pattern with one integer conversion"}},
+      {"DATA_FILE: b%d.bin\nDATA_SIZE: 5 4 3\nDATA_FORMAT: FLOAT\nDATA_BRICKLETS: 5 2 3\n",
+       {"bricklet file", "b0.bin", "No such file"}},
+      {ok + "DIVIDE_BRICK: maybe\n", {"DIVIDE_BRICK is 'maybe'"}},
       {"DATA_FILE: data.bin\nDATA_SIZE: 5 4 3\nDATA_FORMAT: COMPLEX\n",
        {"DATA_FORMAT 'COMPLEX'", "BYTE"}},
       {"DATA_FILE: data.bin\nDATA_SIZE: 5 4 3\n", {"no DATA_FORMAT"}},
@@ -194,6 +205,57 @@ TEST(Bov, RefusesWhatItDoesNotSupportOrCannotUse) {
     needles.push_back("h.bov");
     EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(path); }, needles)) << b.header;
   }
+}
+
+// VisIt's bricklets: bricklet b (x fastest) in the file the DATA_FILE pattern names for b.
+TEST(Bov, BrickletFilesAssembleIntoOneVolume) {
+  TempDir dir;
+  const Vec3i dims{6, 4, 6}, bricklet{3, 2, 2};
+  const auto whole = ramp<uint16_t>(dims, 3);
+  int index = 0;
+  for (int64_t bz = 0; bz < 3; ++bz)
+    for (int64_t by = 0; by < 2; ++by)
+      for (int64_t bx = 0; bx < 2; ++bx, ++index) {
+        const Box3i b{{bx * 3, by * 2, bz * 2}, {bx * 3 + 3, by * 2 + 2, bz * 2 + 2}};
+        auto part = cut(whole, dims, b);
+        std::vector<unsigned char> bytes(4, 0);  // BYTE_OFFSET 4 in every file
+        for (uint16_t v : part) bytes.push_back(uint8_t(v >> 8)), bytes.push_back(uint8_t(v));
+        char name[32];
+        std::snprintf(name, sizeof name, "part%03d.dat", index);
+        writeBytes(dir.file(name), bytes.data(), bytes.size());
+      }
+  writeText(dir.file("b.bov"),
+            "DATA_FILE: part%03d.dat\nDATA_SIZE: 6 4 6\nDATA_FORMAT: USHORT\n"
+            "DATA_BRICKLETS: 3 2 2\nDATA_ENDIAN: BIG\nBYTE_OFFSET: 4\nTIME: 1.5\n");
+  auto s = openVolume(dir.file("b.bov"));
+  EXPECT_EQ(s->info().dims, dims);
+  EXPECT_EQ(s->formatName(), "bov (bricklets)");
+  EXPECT_EQ(readAll<uint16_t>(*s), whole);
+  for (const Box3i& b : awkwardBoxes(dims))
+    EXPECT_EQ(readPart<uint16_t>(*s, b), cut(whole, dims, b));
+  // A box across every bricklet boundary, read with the slab reader as ranks do.
+  const Box3i across{{2, 1, 1}, {5, 4, 5}};
+  std::vector<uint16_t> got(size_t(across.count()));
+  s->readBoxes({{across, got.data()}}, IoContext{});
+  EXPECT_EQ(got, cut(whole, dims, across));
+
+  // A short bricklet file is refused at open, naming it.
+  writeBytes(dir.file("part005.dat"), "xx", 2);
+  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("b.bov")); },
+                                     {"part005.dat", "has 2 bytes", "need 28"}));
+}
+
+// DIVIDE_BRICK: the bricklets only told VisIt how to split one file; the data is one array.
+TEST(Bov, DivideBrickKeepsOneDataFile) {
+  TempDir dir;
+  const auto values = ramp<float>(kDims);
+  auto path = writeBov(dir,
+                       "DATA_FILE: data.bin\nDATA_SIZE: 5 4 3\nDATA_FORMAT: FLOAT\n"
+                       "DATA_BRICKLETS: 5 2 1\nDIVIDE_BRICK: true\n",
+                       values);
+  auto s = openVolume(path);
+  EXPECT_EQ(s->formatName(), "bov");
+  EXPECT_EQ(readAll<float>(*s), values);
 }
 
 TEST(Bov, MissingHeaderIsAClearError) {

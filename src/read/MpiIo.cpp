@@ -1,0 +1,168 @@
+#include "read/MpiIo.h"
+
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+
+#include "core/Error.h"
+
+#ifdef BRICKRAY_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace br {
+
+#ifdef BRICKRAY_HAVE_MPI
+namespace {
+
+// One call's worth of a box: whole z-slabs of it, at most kPieceBytes (and under INT_MAX
+// values, the count MPI takes).
+constexpr int64_t kPieceBytes = int64_t(256) << 20;
+
+struct Piece {
+  Box3i box;
+  char* dst;
+};
+
+std::vector<Piece> cutIntoPieces(const std::vector<BoxRead>& reads, size_t valueSize) {
+  std::vector<Piece> pieces;
+  for (const BoxRead& r : reads) {
+    if (r.box.empty()) continue;
+    const Vec3i s = r.box.size();
+    const int64_t sliceBytes = s.x * s.y * int64_t(valueSize);
+    // A slice larger than the piece size still goes in one call (one slice of a 2^31-value
+    // brick is far below INT_MAX values).
+    const int64_t slices = std::max<int64_t>(1, kPieceBytes / sliceBytes);
+    auto* out = static_cast<char*>(r.dst);
+    for (int64_t z = r.box.lo.z; z < r.box.hi.z; z += slices) {
+      Box3i b = r.box;
+      b.lo.z = z;
+      b.hi.z = std::min(r.box.hi.z, z + slices);
+      pieces.push_back({b, out});
+      out += b.count() * int64_t(valueSize);
+    }
+  }
+  return pieces;
+}
+
+}  // namespace
+
+int64_t mpiIoPieceBytes() {
+  return kPieceBytes;
+}
+
+bool canUseMpiIo(const IoContext& io) {
+  return io.comm && io.comm->size() > 1 && io.comm->mpiComm();
+}
+
+namespace {
+
+std::string mpiMessage(int code) {
+  char text[MPI_MAX_ERROR_STRING];
+  int length = 0;
+  MPI_Error_string(code, text, &length);
+  std::string m(text, size_t(std::max(0, length)));
+  while (!m.empty() && (m.back() == '.' || m.back() == '\n' || m.back() == ' ')) m.pop_back();
+  return m;
+}
+
+}  // namespace
+
+void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
+                    const std::vector<BoxRead>& reads, const IoContext& io) {
+  BR_CHECK(canUseMpiIo(io));
+  const MPI_Comm comm = *static_cast<const MPI_Comm*>(io.comm->mpiComm());
+  for (const BoxRead& r : reads) checkBoxInside(r.box, layout.dims, path);
+  if (layout.dims.x > INT_MAX || layout.dims.y > INT_MAX || layout.dims.z > INT_MAX)
+    throw InputError("'" + path +
+                     "' has more than 2^31 values along an axis, which MPI-IO "
+                     "subarrays cannot describe; use --io independent.");
+  const std::vector<Piece> pieces = cutIntoPieces(reads, layout.valueSize);
+
+  // Two-phase collective buffering on for collective reads; data sieving for independent ones.
+  MPI_Info info;
+  MPI_Info_create(&info);
+  if (io.mode == IoMode::Collective) {
+    MPI_Info_set(info, "romio_cb_read", "enable");
+  } else {
+    MPI_Info_set(info, "romio_cb_read", "disable");
+  }
+  MPI_File fh = MPI_FILE_NULL;
+  int rc = MPI_File_open(comm, path.c_str(), MPI_MODE_RDONLY, info, &fh);
+  std::string error;
+  if (rc != MPI_SUCCESS)
+    error = "'" + path + "' cannot be opened for MPI-IO: " + mpiMessage(rc) + ".";
+  // Opening is collective but may fail on some ranks only: agree, so none reads alone.
+  if (io.comm->anyFailed(!error.empty(), error)) {
+    if (fh != MPI_FILE_NULL) MPI_File_close(&fh);
+    MPI_Info_free(&info);
+    throw InputError(error);
+  }
+
+  MPI_Datatype value;
+  MPI_Type_contiguous(int(layout.valueSize), MPI_BYTE, &value);
+  MPI_Type_commit(&value);
+  const int sizes[3] = {int(layout.dims.z), int(layout.dims.y), int(layout.dims.x)};
+
+  // Every rank makes the same number of calls; a rank out of pieces reads nothing.
+  double rounds = double(pieces.size());
+  io.comm->allreduceMax(&rounds, 1);
+  for (size_t i = 0; i < size_t(rounds); ++i) {
+    const Piece* p = i < pieces.size() ? &pieces[i] : nullptr;
+    MPI_Datatype view = value;
+    int count = 0;
+    if (p) {
+      const Vec3i s = p->box.size();
+      const int sub[3] = {int(s.z), int(s.y), int(s.x)};
+      const int start[3] = {int(p->box.lo.z), int(p->box.lo.y), int(p->box.lo.x)};
+      MPI_Type_create_subarray(3, sizes, sub, start, MPI_ORDER_C, value, &view);
+      MPI_Type_commit(&view);
+      count = int(p->box.count());
+    }
+    // set_view is collective: the ranks that failed earlier keep calling it.
+    rc = MPI_File_set_view(fh, MPI_Offset(layout.offset), value, view, "native", info);
+    MPI_Status status;
+    if (rc == MPI_SUCCESS) {
+      void* dst = p ? static_cast<void*>(p->dst) : nullptr;
+      rc = io.mode == IoMode::Collective ? MPI_File_read_all(fh, dst, count, value, &status)
+                                         : MPI_File_read(fh, dst, count, value, &status);
+    } else if (io.mode == IoMode::Collective) {
+      MPI_File_read_all(fh, nullptr, 0, value, &status);  // keep the collective in step
+    }
+    if (p) MPI_Type_free(&view);
+    if (!error.empty() || !p) continue;
+    int got = 0;
+    if (rc == MPI_SUCCESS) MPI_Get_count(&status, value, &got);
+    if (rc != MPI_SUCCESS)
+      error = "Reading '" + path + "' with MPI-IO failed: " + mpiMessage(rc) + ".";
+    else if (got != count)
+      error = "'" + path + "' ended early: MPI-IO read " + std::to_string(got) + " of " +
+              std::to_string(count) + " values of a brick.";
+    if (!error.empty()) continue;
+    if (layout.swapBytes) swapBytes(p->dst, p->box.count(), layout.valueSize);
+    io.addProgress(p->box.count() * int64_t(layout.valueSize));
+  }
+  MPI_Type_free(&value);
+  MPI_File_close(&fh);
+  MPI_Info_free(&info);
+  if (!error.empty()) throw InputError(error);
+}
+
+#else
+
+int64_t mpiIoPieceBytes() {
+  return 0;
+}
+
+bool canUseMpiIo(const IoContext&) {
+  return false;
+}
+
+void readBoxesMpiIo(const std::string& path, const ArrayLayout&, const std::vector<BoxRead>&,
+                    const IoContext&) {
+  throw InternalError("MPI-IO read of '" + path + "' in a build without MPI");
+}
+
+#endif
+
+}  // namespace br
