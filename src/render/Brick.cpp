@@ -1,10 +1,35 @@
 #include "render/Brick.h"
 
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <new>
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
 namespace br {
+
+void* allocateLarge(size_t bytes) {
+  constexpr size_t kHuge = size_t(2) << 20;
+  if (bytes < 2 * kHuge) {
+    void* p = std::malloc(bytes ? bytes : 1);
+    if (!p) throw std::bad_alloc();
+    return p;
+  }
+  const size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+  void* p = std::aligned_alloc(kHuge, rounded);
+  if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+  ::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: without THP this changes nothing
+#endif
+  return p;
+}
+
+void freeLarge(void* p) {
+  std::free(p);
+}
 namespace {
 template <typename T>
 void scan(const T* v, size_t n, double& lo, double& hi, bool& any) {
