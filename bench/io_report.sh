@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Read throughput of docs/perf.md: MPI-IO collective against independent reads at P = 1, 2, 4
 # ranks on a raw file of at least 1 GiB, next to the page-cache copy bandwidth of the same file
-# on the same machine (one reader with dd, and P readers of disjoint thirds... P parts at once),
+# on the same machine (P dd readers of disjoint parts of it at once),
 # and the peak RSS per rank right after the read (a whole-file buffer would show there).
 # The file is read from the page cache (it is read once before timing): this measures what the
 # read path costs above a memory copy, not the disk. Medians of REPS runs.

@@ -26,9 +26,11 @@ int build(Decomposition& d, const VolumeInfo& info, const Box3i& cells, int coun
   }
   // Prefer the axis that is longest in world units and an even split of the brick count, so
   // bricks stay close to cubes; fall back to other axes and uneven counts when the cells do
-  // not allow it (a box with at least `count` cells always has some feasible split).
-  int axes[3] = {0, 1, 2};
-  std::sort(axes, axes + 3, [&](int a, int b) {
+  // not allow it (a box with at least `count` cells always has some feasible split). Between
+  // axes of equal length the slower one (z, then y) wins: a brick cut across z keeps whole rows,
+  // so its values are one contiguous run of an x-fastest file (one large read per brick).
+  int axes[3] = {2, 1, 0};
+  std::stable_sort(axes, axes + 3, [&](int a, int b) {
     return double(cells.hi[a] - cells.lo[a]) * info.spacing[a] >
            double(cells.hi[b] - cells.lo[b]) * info.spacing[b];
   });
