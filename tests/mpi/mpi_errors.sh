@@ -30,6 +30,32 @@ expect_fail "bad option value" render builtin:marschner-lobb:16 --size 0x0 --out
 expect_fail "unknown compositor" render builtin:marschner-lobb:16 --compositor bogus --out x.png
 expect_fail "more ranks than cells" render builtin:marschner-lobb:2 --bricks-per-rank 1 --out x.png
 expect_fail "unwritable output" render builtin:marschner-lobb:16 --size 16x16 --out /nonexistent/x.png
+# The readers of issue 4: each refusal reaches every rank as one verdict.
+head -c 100 /dev/zero >short.raw
+printf 'NRRD0004\ntype: float\ndimension: 3\nsizes: 8 8 8\nencoding: bzip2\nendian: little\n\nxx' >bz.nrrd
+printf 'NRRD0004\ntype: float\ndimension: 3\nsizes: 8 8 8\nencoding: raw\nendian: little\ndata file: short.raw\n' >short.nhdr
+printf 'NRRD0004\ntype: long long\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nendian: little\n\n' >i64.nrrd
+head -c 64 /dev/zero >>i64.nrrd
+printf '# vtk DataFile Version 3.0\ncut\nBINARY\nDATASET STRUCTURED_POINTS\nDIMENSIONS 4 4 4\nORIGIN 0 0 0\nSPACING 1 1 1\nPOINT_DATA 64\nSCALARS v float 1\nLOOKUP_TABLE default\n' >cut.vtk
+head -c 10 /dev/zero >>cut.vtk
+printf 'DATA_FILE: part%%d.bin\nDATA_SIZE: 8 8 8\nDATA_FORMAT: FLOAT\nDATA_BRICKLETS: 4 8 8\n' >bricklets.bov
+head -c 1024 /dev/zero >part0.bin
+printf 'DATA_FILE: short.raw\nDATA_SIZE: 5 5 1\nDATA_FORMAT: FLOAT\n' >step0.bov
+printf 'DATA_FILE: short.raw\nDATA_SIZE: 5 1 1\nDATA_FORMAT: FLOAT\n' >step1.bov
+printf 'step0.bov\nstep1.bov\n' >run.visit
+printf 'netcdf t {\ndimensions:\n  z = 2 ;\n  y = 2 ;\n  x = 2 ;\nvariables:\n  float a(z, y, x) ;\n  float flat(y, x) ;\n}\n' >t.cdl
+ncgen -o t.nc t.cdl
+/usr/bin/python3 -c "import h5py, numpy; h5py.File('flat.h5', 'w')['img'] = numpy.zeros((4, 4), 'f4')"
+expect_fail "NRRD bzip2 encoding" render bz.nrrd --out x.png
+expect_fail "NRRD data shorter than its header says" render short.nhdr --out x.png
+expect_fail "NRRD 64-bit integers" render i64.nrrd --out x.png
+expect_fail "truncated legacy VTK" render cut.vtk --out x.png
+expect_fail "BOV bricklet file missing" render bricklets.bov --out x.png
+expect_fail ".visit steps that disagree" render run.visit --out x.png
+expect_fail "NetCDF unknown variable" render t.nc --var nothere --out x.png
+expect_fail "NetCDF 2-D variable" render t.nc --var flat --out x.png
+expect_fail "HDF5 2-D dataset" render flat.h5:/img --out x.png
+expect_fail "time step out of range" render t.nc --time 3 --out x.png
 [ -e x.png ] && { fails=$((fails + 1)); echo "FAIL an output file was left behind"; }
 echo "mpi_errors: $passes passed, $fails failed"
 [ $fails -eq 0 ]
