@@ -43,23 +43,6 @@ std::optional<ScalarType> parseBovFormat(const std::string& word) {
   return it->second;
 }
 
-// Text from the header as it may appear in a one-line message: bytes outside printable ASCII
-// become \xNN, so that a binary file given as a header (or a stray control character) cannot
-// cut the message at a NUL, break it over lines or drive the terminal.
-std::string printable(const std::string& s) {
-  std::string r;
-  for (unsigned char c : s) {
-    if (c >= 0x20 && c < 0x7f) {
-      r += char(c);
-    } else {
-      char hex[5];
-      std::snprintf(hex, sizeof hex, "\\x%02X", unsigned(c));
-      r += hex;
-    }
-  }
-  return r;
-}
-
 // At most `n` characters of a header line, for quoting it in a message.
 std::string excerpt(const std::string& s, size_t n = 40) {
   return s.size() <= n ? s : s.substr(0, n) + "...";
@@ -91,7 +74,7 @@ class BovHeader {
   }
 
   [[noreturn]] void fail(const std::string& why) const {
-    throw InputError(printable("The BOV header '" + path_ + "' cannot be used: " + why + "."));
+    throw InputError(printableText("The BOV header '" + path_ + "' cannot be used: " + why + "."));
   }
   const std::string* find(const std::string& key) const {
     auto it = keys_.find(key);

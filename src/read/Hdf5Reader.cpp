@@ -58,21 +58,6 @@ class Id {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
-// Text as it may appear in a one-line message (HDF5's own messages, names from the file).
-std::string printable(const std::string& s) {
-  std::string r;
-  for (unsigned char c : s) {
-    if (c >= 0x20 && c < 0x7f) {
-      r += char(c);
-    } else {
-      char hex[5];
-      std::snprintf(hex, sizeof hex, "\\x%02X", unsigned(c));
-      r += hex;
-    }
-  }
-  return r;
-}
-
 // The message of the innermost entry of HDF5's error stack (where the error was detected), for
 // the end of our own sentence; the stack is cleared.
 std::string hdf5Detail() {
@@ -85,7 +70,7 @@ std::string hdf5Detail() {
       },
       &detail);
   H5Eclear2(H5E_DEFAULT);
-  detail = trim(printable(detail));
+  detail = trim(printableText(detail));
   while (!detail.empty() && detail.back() == '.') detail.pop_back();
   return detail.empty() ? "HDF5 gives no reason" : "HDF5: " + detail;
 }
@@ -224,7 +209,7 @@ DatasetShape describe(hid_t dset) {
     char name[64] = "";
     const H5Z_filter_t f = H5Pget_filter2(dcpl.get(), unsigned(i), &flags, &nvalues, nullptr,
                                           sizeof name, name, &config);
-    const std::string label = name[0] ? printable(name) : "filter " + std::to_string(f);
+    const std::string label = name[0] ? printableText(name) : "filter " + std::to_string(f);
     if (H5Zfilter_avail(f) <= 0) {
       s.why = "is compressed with the filter '" + label + "' (" + std::to_string(f) +
               "), which this HDF5 library does not have";
@@ -267,7 +252,7 @@ std::string nameList(const std::vector<std::string>& names, const char* separato
   std::string s;
   for (size_t i = 0; i < names.size() && i < 8; ++i) {
     if (i) s += separator;
-    s += printable(names[i]);
+    s += printableText(names[i]);
   }
   if (names.size() > 8) s += " and " + std::to_string(names.size() - 8) + " more";
   return s;
@@ -355,8 +340,8 @@ class Hdf5Source final : public VolumeSource {
     auto text = [](const Vec3i& v) {
       return std::to_string(v.x) + "," + std::to_string(v.y) + "," + std::to_string(v.z);
     };
-    return "The HDF5 file '" + printable(path_) + "' cannot be read: dataset '" +
-           printable(dataset_) + "' fails for the values from " + text(box.lo) + " to " +
+    return "The HDF5 file '" + printableText(path_) + "' cannot be read: dataset '" +
+           printableText(dataset_) + "' fails for the values from " + text(box.lo) + " to " +
            text(box.hi) + " (" + hdf5Detail() + ").";
   }
   // After a parallel read closed the serial handles.
@@ -365,7 +350,7 @@ class Hdf5Source final : public VolumeSource {
     file_ = Id(H5Fopen(path_.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
     if (file_) dset_ = Id(H5Dopen2(file_.get(), dataset_.c_str(), H5P_DEFAULT), H5Dclose);
     if (!dset_)
-      throw InputError("The HDF5 file '" + printable(path_) + "' cannot be opened again (" +
+      throw InputError("The HDF5 file '" + printableText(path_) + "' cannot be opened again (" +
                        hdf5Detail() + ").");
   }
 
@@ -381,25 +366,15 @@ class Hdf5Source final : public VolumeSource {
     // Large boxes go in z-slabs of at most kSlabBytes, which bounds MPI-IO's collective buffers
     // and moves the progress counter.
     constexpr int64_t kSlabBytes = int64_t(256) << 20;
-    std::vector<BoxRead> pieces;
+    std::vector<BoxRead> inside;
     bool outside = false;  // a caller's bug, thrown as InternalError once the collectives end
     for (const BoxRead& r : reads) {
-      if (r.box.empty()) continue;
-      if (!Box3i{{0, 0, 0}, info_.dims}.contains(r.box)) {
+      if (r.box.empty() || Box3i{{0, 0, 0}, info_.dims}.contains(r.box))
+        inside.push_back(r);
+      else
         outside = true;
-        continue;
-      }
-      const int64_t slices =
-          std::max<int64_t>(1, kSlabBytes / (r.box.size().x * r.box.size().y * valueSize));
-      auto* out = static_cast<char*>(r.dst);
-      for (int64_t z = r.box.lo.z; z < r.box.hi.z; z += slices) {
-        Box3i b = r.box;
-        b.lo.z = z;
-        b.hi.z = std::min(r.box.hi.z, z + slices);
-        pieces.push_back({b, out});
-        out += b.count() * valueSize;
-      }
     }
+    const std::vector<BoxRead> pieces = cutIntoSlabs(inside, valueSize, kSlabBytes);
     // The serial handles close first, so that the file is open through one driver only.
     dset_.reset();
     file_.reset();
@@ -414,7 +389,7 @@ class Hdf5Source final : public VolumeSource {
       Id dset = file ? Id(H5Dopen2(file.get(), dataset_.c_str(), H5P_DEFAULT), H5Dclose) : Id();
       Id fspace = dset ? Id(H5Dget_space(dset.get()), H5Sclose) : Id();
       if (!fspace)
-        note("The HDF5 file '" + printable(path_) + "' cannot be opened with MPI-IO (" +
+        note("The HDF5 file '" + printableText(path_) + "' cannot be opened with MPI-IO (" +
              hdf5Detail() + ").");
       // The rounds are collective H5Dread calls: only ranks that all opened the file may enter.
       double status[2] = {error.empty() ? 0.0 : 1.0, double(pieces.size())};
@@ -434,8 +409,9 @@ class Hdf5Source final : public VolumeSource {
         ok = H5Dread(dset.get(), native_, mspace.get(), fspace.get(), dxpl.get(), dst) >= 0 && ok;
         if (!ok && mine) note(readFailure(pieces[r].box));
         if (!ok && !mine)
-          note("The HDF5 file '" + printable(path_) + "' cannot be read: a collective read of '" +
-               printable(dataset_) + "' fails (" + hdf5Detail() + ").");
+          note("The HDF5 file '" + printableText(path_) +
+               "' cannot be read: a collective read of '" + printableText(dataset_) + "' fails (" +
+               hdf5Detail() + ").");
         if (mine) io.addProgress(pieces[r].box.count() * valueSize);
       }
     }  // dxpl, fspace, dset, then the file close (collective) on every rank that opened it
@@ -461,8 +437,9 @@ class Attributes {
       : dset_(dset), path_(std::move(path)), dataset_(std::move(dataset)) {}
 
   [[noreturn]] void fail(const std::string& name, const std::string& why) const {
-    throw InputError("The HDF5 file '" + printable(path_) + "' cannot be used: the attribute '" +
-                     name + "' of dataset '" + printable(dataset_) + "' " + why + ".");
+    throw InputError("The HDF5 file '" + printableText(path_) +
+                     "' cannot be used: the attribute '" + name + "' of dataset '" +
+                     printableText(dataset_) + "' " + why + ".");
   }
   // All values of a numeric attribute, or nullopt when there is none.
   std::optional<std::vector<double>> numbers(const char* name) const {
@@ -550,7 +527,7 @@ VolumeInfo gridFromAttributes(const Attributes& a) {
     if (u == "ZONAL" || u == "CELL")
       info.centering = Centering::Zonal;
     else if (u != "NODAL" && u != "POINT")
-      a.fail("centering", "is '" + printable(*c) + "', but must be 'nodal' or 'zonal'");
+      a.fail("centering", "is '" + printableText(*c) + "', but must be 'nodal' or 'zonal'");
   }
   if (auto o = a.triple("origin", false, false)) info.origin = *o;
   if (auto s = a.triple("spacing", false, true))
@@ -575,7 +552,7 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptio
   named = absolute(named);
   const std::string var = absolute(options.variable);
   auto fail = [&](const std::string& why) -> std::unique_ptr<VolumeSource> {
-    throw InputError("The HDF5 file '" + printable(path) + "' cannot be used: " + why + ".");
+    throw InputError("The HDF5 file '" + printableText(path) + "' cannot be used: " + why + ".");
   };
   { PlainFile exists(path); }  // a clear message for a missing file or a folder
   const htri_t isHdf5 = H5Fis_hdf5(path.c_str());
@@ -596,8 +573,8 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptio
   };
 
   if (!named.empty() && !var.empty() && named != var)
-    throw UsageError("'" + printable(input) + "' names the dataset '" + printable(named) +
-                     "' and --var names '" + printable(var) + "': give the dataset once.");
+    throw UsageError("'" + printableText(input) + "' names the dataset '" + printableText(named) +
+                     "' and --var names '" + printableText(var) + "': give the dataset once.");
   std::string dataset = !named.empty() ? named : var;
   if (dataset.empty()) {
     if (suitable.empty()) {
@@ -621,26 +598,27 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptio
     if (sofar.back() == '/' && !last) continue;  // "//" in a path
     if (H5Lexists(file.get(), sofar.c_str(), H5P_DEFAULT) <= 0) {
       H5Eclear2(H5E_DEFAULT);
-      return fail("it has no " + std::string(last ? "dataset" : "group") + " '" + printable(sofar) +
-                  "'; " + available());
+      return fail("it has no " + std::string(last ? "dataset" : "group") + " '" +
+                  printableText(sofar) + "'; " + available());
     }
     Id obj(H5Oopen(file.get(), sofar.c_str(), H5P_DEFAULT), H5Oclose);
-    if (!obj) return fail("'" + printable(sofar) + "' cannot be opened (" + hdf5Detail() + ")");
+    if (!obj) return fail("'" + printableText(sofar) + "' cannot be opened (" + hdf5Detail() + ")");
     const H5I_type_t type = H5Iget_type(obj.get());
     if (!last && type != H5I_GROUP)
-      return fail("'" + printable(sofar) + "' is a dataset, not a group; " + available());
+      return fail("'" + printableText(sofar) + "' is a dataset, not a group; " + available());
     if (last && type != H5I_DATASET)
-      return fail("'" + printable(sofar) + "' is " +
+      return fail("'" + printableText(sofar) + "' is " +
                   (type == H5I_GROUP ? "a group" : "a datatype") + ", not a dataset; " +
                   available());
   }
 
   Id dset(H5Dopen2(file.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose);
   if (!dset)
-    return fail("its dataset '" + printable(dataset) + "' cannot be opened (" + hdf5Detail() + ")");
+    return fail("its dataset '" + printableText(dataset) + "' cannot be opened (" + hdf5Detail() +
+                ")");
   const DatasetShape shape = describe(dset.get());
   if (!shape.why.empty())
-    return fail("its dataset '" + printable(dataset) + "' " + shape.why + shape.hint);
+    return fail("its dataset '" + printableText(dataset) + "' " + shape.why + shape.hint);
 
   VolumeInfo info = gridFromAttributes(Attributes(dset.get(), path, dataset));
   const int rank = int(shape.dims.size());
@@ -651,7 +629,8 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptio
   info.variable = dataset;
   info.variables = suitable;
   if (!checkedBytes(info.dims, int64_t(scalarSize(info.type))))
-    return fail("its dataset '" + printable(dataset) + "' is too large for a 64-bit byte count");
+    return fail("its dataset '" + printableText(dataset) +
+                "' is too large for a 64-bit byte count");
   checkOptions(info, OpenOptions{"", options.timeStep}, input);
   info.timeStep = options.timeStep;
   return std::make_unique<Hdf5Source>(path, dataset, std::move(file), std::move(dset), info,

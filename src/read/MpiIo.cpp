@@ -16,34 +16,9 @@ namespace br {
 namespace {
 
 // One call's worth of a box: whole z-slabs of it, at most kPieceBytes (and under INT_MAX
-// values, the count MPI takes).
+// values, the count MPI takes; a slice larger than that still goes in one call, and one slice
+// of a 2^31-value brick is far below INT_MAX values).
 constexpr int64_t kPieceBytes = int64_t(256) << 20;
-
-struct Piece {
-  Box3i box;
-  char* dst;
-};
-
-std::vector<Piece> cutIntoPieces(const std::vector<BoxRead>& reads, size_t valueSize) {
-  std::vector<Piece> pieces;
-  for (const BoxRead& r : reads) {
-    if (r.box.empty()) continue;
-    const Vec3i s = r.box.size();
-    const int64_t sliceBytes = s.x * s.y * int64_t(valueSize);
-    // A slice larger than the piece size still goes in one call (one slice of a 2^31-value
-    // brick is far below INT_MAX values).
-    const int64_t slices = std::max<int64_t>(1, kPieceBytes / sliceBytes);
-    auto* out = static_cast<char*>(r.dst);
-    for (int64_t z = r.box.lo.z; z < r.box.hi.z; z += slices) {
-      Box3i b = r.box;
-      b.lo.z = z;
-      b.hi.z = std::min(r.box.hi.z, z + slices);
-      pieces.push_back({b, out});
-      out += b.count() * int64_t(valueSize);
-    }
-  }
-  return pieces;
-}
 
 }  // namespace
 
@@ -77,7 +52,7 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
     throw InputError("'" + path +
                      "' has more than 2^31 values along an axis, which MPI-IO "
                      "subarrays cannot describe; use --io independent.");
-  const std::vector<Piece> pieces = cutIntoPieces(reads, layout.valueSize);
+  const std::vector<BoxRead> pieces = cutIntoSlabs(reads, int64_t(layout.valueSize), kPieceBytes);
 
   // Two-phase collective buffering on for collective reads; data sieving for independent ones.
   MPI_Info info;
@@ -108,7 +83,7 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
   double rounds = double(pieces.size());
   io.comm->allreduceMax(&rounds, 1);
   for (size_t i = 0; i < size_t(rounds); ++i) {
-    const Piece* p = i < pieces.size() ? &pieces[i] : nullptr;
+    const BoxRead* p = i < pieces.size() ? &pieces[i] : nullptr;
     MPI_Datatype view = value;
     int count = 0;
     if (p) {

@@ -38,22 +38,6 @@ std::mutex& netcdfMutex() {
 
 constexpr const char* kTypeList = "byte, ubyte, short, ushort, int, uint, float or double";
 
-// Names from the file as they may appear in a one-line message (bytes outside printable ASCII
-// become \xNN).
-std::string printable(const std::string& s) {
-  std::string r;
-  for (unsigned char c : s) {
-    if (c >= 0x20 && c < 0x7f) {
-      r += char(c);
-    } else {
-      char hex[5];
-      std::snprintf(hex, sizeof hex, "\\x%02X", unsigned(c));
-      r += hex;
-    }
-  }
-  return r;
-}
-
 std::string numberText(double v) {
   std::ostringstream os;
   os.precision(10);
@@ -181,7 +165,7 @@ class ClassicHeader {
         else
           bytes = checkedMul(*bytes, dimLength[size_t(dims[i])]);
       }
-      if (!bytes) return "the size of its variable '" + printable(v.name) + "' overflows";
+      if (!bytes) return "the size of its variable '" + printableText(v.name) + "' overflows";
       v.bytes = *bytes;
       if (v.record) {
         recSize += (v.bytes + 3) / 4 * 4;
@@ -195,11 +179,11 @@ class ClassicHeader {
       if (v.record && numrecs == 0) continue;  // its offset lies past the (empty) records
       const auto records = checkedMul(recSize, v.record ? numrecs - 1 : 0);
       if (!records || v.begin > INT64_MAX - *records - v.bytes)
-        return "the size of its variable '" + printable(v.name) + "' overflows";
+        return "the size of its variable '" + printableText(v.name) + "' overflows";
       const int64_t end = v.begin + *records + v.bytes;
       if (end > file_.size())
         return "it has " + std::to_string(file_.size()) + " bytes, but its variable '" +
-               printable(v.name) + "' ends at byte " + std::to_string(end) +
+               printableText(v.name) + "' ends at byte " + std::to_string(end) +
                ", so the file is cut short";
     }
     return "";
@@ -220,7 +204,7 @@ class ClassicHeader {
     return v > uint64_t(INT64_MAX) ? INT64_MAX : int64_t(v);
   }
   [[noreturn]] void damaged() const {
-    throw InputError("The netCDF file '" + printable(file_.path()) +
+    throw InputError("The netCDF file '" + printableText(file_.path()) +
                      "' cannot be used: its header is damaged or cut short.");
   }
   void skip(int64_t bytes) {
@@ -412,9 +396,10 @@ class NetcdfSource final : public VolumeSource {
   void get(const size_t* start, const size_t* count, void* dst) {
     const int s = nc_get_vara(file_->id(), plan_.var, start, count, dst);
     if (s != NC_NOERR)
-      throw InputError("The netCDF file '" + printable(plan_.path) + "' cannot be read: netCDF " +
-                       "fails on the values of its variable '" + printable(plan_.varName) + "' (" +
-                       nc_strerror(s) + "), so it is damaged or cut short.");
+      throw InputError("The netCDF file '" + printableText(plan_.path) +
+                       "' cannot be read: netCDF " + "fails on the values of its variable '" +
+                       printableText(plan_.varName) + "' (" + nc_strerror(s) +
+                       "), so it is damaged or cut short.");
   }
 
   std::unique_ptr<NcFile> file_;
@@ -427,7 +412,7 @@ class Opener {
   Opener(const std::string& path, int ncid) : path_(path), ncid_(ncid) {}
 
   [[noreturn]] void fail(const std::string& why) const {
-    throw InputError("The netCDF file '" + printable(path_) + "' cannot be used: " + why + ".");
+    throw InputError("The netCDF file '" + printableText(path_) + "' cannot be used: " + why + ".");
   }
   void check(int status, const std::string& what) const {
     if (status != NC_NOERR) fail(what + " cannot be read (" + nc_strerror(status) + ")");
@@ -445,7 +430,7 @@ class Opener {
   }
   std::string dimsText(const Variable& v) const {
     std::string s;
-    for (int d : v.dims) s += (s.empty() ? "" : ", ") + printable(dimName(d));
+    for (int d : v.dims) s += (s.empty() ? "" : ", ") + printableText(dimName(d));
     return std::to_string(v.dims.size()) + (v.dims.size() == 1 ? " dimension" : " dimensions") +
            (s.empty() ? "" : " (" + s + ")");
   }
@@ -489,15 +474,15 @@ class Opener {
     int id = -1, nd = 0, along = -1;
     nc_type type = NC_NAT;
     if (nc_inq_varid(ncid_, name.c_str(), &id) != NC_NOERR) return {};
-    check(nc_inq_varndims(ncid_, id, &nd), "the coordinate variable '" + printable(name) + "'");
+    check(nc_inq_varndims(ncid_, id, &nd), "the coordinate variable '" + printableText(name) + "'");
     if (nd != 1) return {};
     check(nc_inq_var(ncid_, id, nullptr, &type, nullptr, &along, nullptr),
-          "the coordinate variable '" + printable(name) + "'");
+          "the coordinate variable '" + printableText(name) + "'");
     if (along != dim || !isNumeric(type)) return {};
     if (isFloat) *isFloat = type == NC_FLOAT;
     std::vector<double> c(size_t(dimLength(dim)));
     const int s = nc_get_var_double(ncid_, id, c.data());
-    if (s != NC_ERANGE) check(s, "the coordinate variable '" + printable(name) + "'");
+    if (s != NC_ERANGE) check(s, "the coordinate variable '" + printableText(name) + "'");
     const auto scale = numericAttribute(ncid_, id, "scale_factor");
     const auto offset = numericAttribute(ncid_, id, "add_offset");
     for (double& v : c) v = v * (scale ? scale->values[0] : 1.0) + (offset ? offset->values[0] : 0);
@@ -509,11 +494,11 @@ class Opener {
   Axis axis(int dim) const {
     Axis ax;
     ax.n = dimLength(dim);
-    if (ax.n < 1) fail("its dimension '" + printable(dimName(dim)) + "' has length 0");
+    if (ax.n < 1) fail("its dimension '" + printableText(dimName(dim)) + "' has length 0");
     bool isFloat = false;
     std::vector<double> c = coordinates(dim, &isFloat);
     if (c.empty()) return ax;
-    const std::string name = printable(dimName(dim));
+    const std::string name = printableText(dimName(dim));
     for (double v : c)
       if (!std::isfinite(v))
         fail("its coordinate variable '" + name + "' holds a value that is not finite");
@@ -630,8 +615,9 @@ class Opener {
     check(nc_inq_var_filter_ids(ncid_, var, &n, ids.data()), "the filters of a variable");
     for (unsigned id : ids)
       if (nc_inq_filter_avail(ncid_, id) != NC_NOERR)
-        fail("the values of its variable '" + printable(v.name) + "' pass through HDF5 filter " +
-             std::to_string(id) + ", which this netCDF library cannot decode (no plugin for it)");
+        fail("the values of its variable '" + printableText(v.name) +
+             "' pass through HDF5 filter " + std::to_string(id) +
+             ", which this netCDF library cannot decode (no plugin for it)");
     int shuffle = 0, deflate = 0, level = 0;
     return nc_inq_var_deflate(ncid_, var, &shuffle, &deflate, &level) == NC_NOERR && deflate;
   }
@@ -661,7 +647,7 @@ std::unique_ptr<VolumeSource> openNetcdf(const std::string& path, const OpenOpti
                                 ? "it is not a netCDF file (" + std::string(nc_strerror(s)) + ")"
                                 : "netCDF cannot open it (" + std::string(nc_strerror(s)) +
                                       "), so it is damaged or cut short";
-    throw InputError("The netCDF file '" + printable(path) + "' cannot be used: " + why + ".");
+    throw InputError("The netCDF file '" + printableText(path) + "' cannot be used: " + why + ".");
   }
   auto file = std::make_unique<NcFile>(ncid);
   const Opener nc(path, ncid);
@@ -681,11 +667,11 @@ std::unique_ptr<VolumeSource> openNetcdf(const std::string& path, const OpenOpti
   std::vector<const Variable*> choices;
   std::string choiceList, allList;
   for (const Variable& v : all) {
-    allList += (allList.empty() ? "'" : ", '") + printable(v.name) + "' (" + ncTypeName(v.type) +
-               ", " + nc.dimsText(v) + ")";
+    allList += (allList.empty() ? "'" : ", '") + printableText(v.name) + "' (" +
+               ncTypeName(v.type) + ", " + nc.dimsText(v) + ")";
     if (!nc.hasVolumeShape(v) || !storageType(v.type, false)) continue;
     choices.push_back(&v);
-    choiceList += (choiceList.empty() ? "" : ", ") + printable(v.name);
+    choiceList += (choiceList.empty() ? "" : ", ") + printableText(v.name);
   }
   const std::string shape =
       "3 dimensions (z, y, x) or 4 whose first is time (the unlimited dimension, or one named "
@@ -695,14 +681,15 @@ std::unique_ptr<VolumeSource> openNetcdf(const std::string& path, const OpenOpti
     auto it = std::find_if(all.begin(), all.end(),
                            [&](const Variable& v) { return v.name == options.variable; });
     if (it == all.end() && !choices.empty())
-      throw UsageError("'" + printable(path) + "' has no variable '" + printable(options.variable) +
-                       "'; it has " + choiceList + ".");
+      throw UsageError("'" + printableText(path) + "' has no variable '" +
+                       printableText(options.variable) + "'; it has " + choiceList + ".");
     if (it != all.end() && !nc.hasVolumeShape(*it))
-      throw UsageError("The netCDF variable '" + printable(it->name) + "' of '" + printable(path) +
-                       "' has " + nc.dimsText(*it) + ", but brickray reads variables of " + shape +
+      throw UsageError("The netCDF variable '" + printableText(it->name) + "' of '" +
+                       printableText(path) + "' has " + nc.dimsText(*it) +
+                       ", but brickray reads variables of " + shape +
                        (choices.empty() ? "" : "; choose one of " + choiceList) + ".");
     if (it != all.end() && !storageType(it->type, false))
-      nc.fail("its variable '" + printable(it->name) + "' holds " + ncTypeName(it->type) +
+      nc.fail("its variable '" + printableText(it->name) + "' holds " + ncTypeName(it->type) +
               " values, but brickray reads " + kTypeList +
               (choices.empty() ? "" : "; choose one of " + choiceList));
     chosen = it == all.end() ? nullptr : &*it;
@@ -732,7 +719,7 @@ std::unique_ptr<VolumeSource> openNetcdf(const std::string& path, const OpenOpti
     const int timeDim = chosen->dims[0];
     const int64_t steps = nc.dimLength(timeDim);
     if (steps < 1 || steps > INT32_MAX)
-      nc.fail("its time dimension '" + printable(nc.dimName(timeDim)) + "' has " +
+      nc.fail("its time dimension '" + printableText(nc.dimName(timeDim)) + "' has " +
               std::to_string(steps) + " steps");
     info.timeSteps = int(steps);
     plan.time = nc.coordinates(timeDim);

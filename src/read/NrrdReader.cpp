@@ -46,17 +46,6 @@ std::string numberText(double v) {
   return os.str();
 }
 
-// Header text as it may appear in a one-line message: bytes outside printable ASCII become \xNN.
-std::string printable(const std::string& s) {
-  std::string r;
-  for (unsigned char c : s) {
-    char hex[5];
-    std::snprintf(hex, sizeof hex, "\\x%02X", unsigned(c));
-    r += c >= 0x20 && c < 0x7f ? std::string(1, char(c)) : std::string(hex);
-  }
-  return r;
-}
-
 std::string excerpt(const std::string& s) {
   return s.size() <= 40 ? s : s.substr(0, 40) + "...";
 }
@@ -203,7 +192,7 @@ class NrrdHeader {
   }
 
   [[noreturn]] void fail(const std::string& why) const {
-    throw InputError(printable("The NRRD file '" + path_ + "' cannot be used: " + why + "."));
+    throw InputError(printableText("The NRRD file '" + path_ + "' cannot be used: " + why + "."));
   }
   const std::string& path() const { return path_; }
   int64_t dataStart() const { return dataStart_; }

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace br {
 
@@ -95,6 +96,20 @@ std::string fileName(const std::string& path) {
 std::string parentFolder(const std::string& path) {
   size_t slash = path.find_last_of('/');
   return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+}
+
+std::string printableText(std::string_view s) {
+  std::string r;
+  for (unsigned char c : s) {
+    if (c >= 0x20 && c < 0x7f) {
+      r += char(c);
+    } else {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02X", unsigned(c));
+      r += hex;
+    }
+  }
+  return r;
 }
 
 }  // namespace br

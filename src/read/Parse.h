@@ -13,6 +13,10 @@ namespace br {
 
 std::string trim(std::string_view s);
 std::string upperCase(std::string_view s);
+// Text from a file as it may appear in a one-line message: bytes outside printable ASCII become
+// \xNN, so that a binary file given as a header (or a stray control character) cannot cut the
+// message at a NUL, break it over lines or drive the terminal.
+std::string printableText(std::string_view s);
 bool endsWithNoCase(std::string_view s, std::string_view suffix);
 // Whitespace-separated words.
 std::vector<std::string> splitWords(std::string_view s);

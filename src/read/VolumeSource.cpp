@@ -4,24 +4,31 @@
 
 namespace br {
 
-void VolumeSource::readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) {
-  // Slabs of about 64 MiB: large enough that a gzip stream or a file system sees long runs.
-  constexpr int64_t kSlabBytes = int64_t(64) << 20;
-  const int64_t valueSize = int64_t(scalarSize(info().type));
+std::vector<BoxRead> cutIntoSlabs(const std::vector<BoxRead>& reads, int64_t valueSize,
+                                  int64_t maxBytes) {
+  std::vector<BoxRead> slabs;
   for (const BoxRead& r : reads) {
     if (r.box.empty()) continue;
     const Vec3i s = r.box.size();
-    const int64_t sliceBytes = s.x * s.y * valueSize;
-    const int64_t slices = std::max<int64_t>(1, kSlabBytes / sliceBytes);
+    const int64_t slices = std::max<int64_t>(1, maxBytes / (s.x * s.y * valueSize));
     auto* out = static_cast<char*>(r.dst);
     for (int64_t z = r.box.lo.z; z < r.box.hi.z; z += slices) {
       Box3i b = r.box;
       b.lo.z = z;
       b.hi.z = std::min(r.box.hi.z, z + slices);
-      read(b, out);
+      slabs.push_back({b, out});
       out += b.count() * valueSize;
-      io.addProgress(b.count() * valueSize);
     }
+  }
+  return slabs;
+}
+
+void VolumeSource::readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) {
+  // Slabs of about 64 MiB: large enough that a gzip stream or a file system sees long runs.
+  const int64_t valueSize = int64_t(scalarSize(info().type));
+  for (const BoxRead& slab : cutIntoSlabs(reads, valueSize, int64_t(64) << 20)) {
+    read(slab.box, slab.dst);
+    io.addProgress(slab.box.count() * valueSize);
   }
 }
 

@@ -63,6 +63,12 @@ class VolumeSource {
   virtual std::vector<double> timeValues() const { return {}; }
 };
 
+// Cuts each non-empty box of `reads` into z-slabs of at most maxBytes (at least one z-slice
+// each), in order, each with where its values go: how readers bound one call's buffers (MPI-IO's
+// collective buffers, HDF5's) and move the progress counter.
+std::vector<BoxRead> cutIntoSlabs(const std::vector<BoxRead>& reads, int64_t valueSize,
+                                  int64_t maxBytes);
+
 // Opens a file or a builtin:NAME[:N|:NXxNYxNZ] volume, choosing the reader by name from the
 // registry (builtin prefix, then file extension / header). Throws InputError / UsageError.
 std::unique_ptr<VolumeSource> openVolume(const std::string& input, const OpenOptions& options = {});

@@ -84,20 +84,6 @@ std::string TextCursor::line() {
   return s;
 }
 
-std::string printableText(const std::string& s) {
-  std::string r;
-  for (unsigned char c : s) {
-    if (c >= 0x20 && c < 0x7f) {
-      r += char(c);
-    } else {
-      char hex[5];
-      std::snprintf(hex, sizeof hex, "\\x%02X", unsigned(c));
-      r += hex;
-    }
-  }
-  return r;
-}
-
 bool looksNumeric(const std::string& w) {
   if (w.empty()) return false;
   const char c = w[0] == '-' || w[0] == '+' ? (w.size() > 1 ? w[1] : ' ') : w[0];
@@ -150,7 +136,8 @@ int Base64File::decode(const char* c, unsigned char* b, int64_t at) const {
            : x == '=' && i >= 2   ? -1
                                   : -2;
     if (v[i] == -2)
-      fail("its base64 data have the invalid character '" + printableText({x}) + "'", at + i);
+      fail("its base64 data have the invalid character '" + printableText(std::string(1, x)) + "'",
+           at + i);
   }
   if (v[3] < 0) n = v[2] < 0 ? 1 : 2;
   if (v[2] < 0 && v[3] >= 0) fail("its base64 data have a misplaced '='", at);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/Volume.h"
+#include "read/Parse.h"
 #include "read/ByteFile.h"
 
 namespace br {
@@ -34,10 +35,6 @@ class TextCursor {
   std::vector<char> buf_;
   int64_t bufStart_ = 0, bufLen_ = 0;
 };
-
-// Text from a file as it may appear in a one-line message: bytes outside printable ASCII become
-// \xNN, so that binary data or control characters cannot cut or break the message.
-std::string printableText(const std::string& s);
 
 // One data array of an image (or of one piece of it): reads a box of its value indices (x
 // fastest) in the array's scalar type and native byte order.

@@ -114,7 +114,9 @@ TEST(Frame, ConstantSlabGivesAnalyticOpacity) {
     EXPECT_NEAR(img4.pixel(16, 16)[3], expected, 1.0 / 255);
     // Orthographic rays down the axis all cross exactly 8 units, so the whole image agrees;
     // oblique perspective rays cross lengths that are not whole steps (a step's opacity apart).
-    if (!persp) EXPECT_LE(maxDiff(img, img4), 1.0 / 255);
+    if (!persp) {
+      EXPECT_LE(maxDiff(img, img4), 1.0 / 255);
+    }
   }
 }
 

@@ -69,8 +69,11 @@ open('vol.bov', 'w').write('DATA_FILE: vol_48x40x36_float32.raw\nDATA_SIZE: 48 4
                            'DATA_FORMAT: FLOAT\nBRICK_SIZE: 47 39 35\n')
 PY
 RAW=vol_48x40x36_float32.raw
-"$UNU" make -i "$RAW" -t float -s 48 40 36 -e gzip -en little -sp 1 1 1 -o vol.nrrd 2>/dev/null
+# (unu make's -e names the input's encoding; unu save writes the gzip one.)
+"$UNU" make -i "$RAW" -t float -s 48 40 36 -e raw -en little -sp 1 1 1 -o vol_raw.nrrd
+"$UNU" save -i vol_raw.nrrd -f nrrd -e gzip -o vol.nrrd
 "$UNU" make -i "$RAW" -t float -s 48 40 36 -e raw -en little -sp 1 1 1 -h -o vol.nhdr
+grep -aq "^encoding: gzip" vol.nrrd || { br_fail "unu wrote a gzip NRRD" "$(head -c 300 vol.nrrd)"; }
 OPTS=(--size 80x80 --background 0,0,0 --range -0.4:1.3 --azimuth 30 --elevation 20)
 # The raw references, one per rank count: a format must match raw at the same P (P = 3
 # composites in another order than P = 1, which the equivalence test covers on its own).

@@ -210,7 +210,7 @@ TEST(Bov, RefusesWhatItDoesNotSupportOrCannotUse) {
 // VisIt's bricklets: bricklet b (x fastest) in the file the DATA_FILE pattern names for b.
 TEST(Bov, BrickletFilesAssembleIntoOneVolume) {
   TempDir dir;
-  const Vec3i dims{6, 4, 6}, bricklet{3, 2, 2};
+  const Vec3i dims{6, 4, 6};  // bricklets of 3x2x2
   const auto whole = ramp<uint16_t>(dims, 3);
   int index = 0;
   for (int64_t bz = 0; bz < 3; ++bz)
