@@ -32,17 +32,18 @@ void ReadProgress::watch() {
   std::unique_lock<std::mutex> lock(mutex_);
   // Nothing for the first second; then a redraw four times a second.
   if (wake_.wait_for(lock, seconds(1), [this] { return stop_; })) return;
-  for (;;) {
+  auto draw = [&] {
     const double seconds = duration<double>(steady_clock::now() - start).count();
     const double mib = double(done_.load(std::memory_order_relaxed)) / (1 << 20);
     const double total = double(total_) / (1 << 20);
     std::fprintf(stderr, "\rreading %s: %3.0f%% (%.0f of %.0f MiB, %.0f MiB/s)", label_.c_str(),
                  100.0 * mib / total, mib, total, mib / seconds);
     std::fflush(stderr);
-    drew_ = true;
-    if (wake_.wait_for(lock, milliseconds(250), [this] { return stop_; })) break;
-  }
-  if (drew_) std::fprintf(stderr, "\n");
+  };
+  draw();
+  while (!wake_.wait_for(lock, milliseconds(250), [this] { return stop_; })) draw();
+  draw();  // the final state (100% when the read succeeded), then end the line
+  std::fprintf(stderr, "\n");
 }
 
 }  // namespace br

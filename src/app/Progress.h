@@ -29,7 +29,7 @@ class ReadProgress {
   std::atomic<int64_t> done_{0};
   std::mutex mutex_;
   std::condition_variable wake_;
-  bool stop_ = false, drew_ = false;
+  bool stop_ = false;
   std::thread thread_;  // the watcher: it only reads done_ and writes stderr
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdint>
+#include <cstring>
 
 #include "core/Error.h"
 
@@ -19,6 +20,15 @@ namespace {
 // values, the count MPI takes; a slice larger than that still goes in one call, and one slice
 // of a 2^31-value brick is far below INT_MAX values).
 constexpr int64_t kPieceBytes = int64_t(256) << 20;
+// Whole rows read for a sieved brick per call (the bounce buffer's size, at least one slice).
+constexpr int64_t kSieveBytes = int64_t(32) << 20;
+
+// What one call reads (`file`, a box of the file) and where it lands: `target` (inside `file`,
+// the same box unless the call sieves whole rows for a narrower box) goes to dst.
+struct Piece {
+  Box3i file, target;
+  char* dst;
+};
 
 }  // namespace
 
@@ -52,7 +62,30 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
     throw InputError("'" + path +
                      "' has more than 2^31 values along an axis, which MPI-IO "
                      "subarrays cannot describe; use --io independent.");
-  const std::vector<BoxRead> pieces = cutIntoSlabs(reads, int64_t(layout.valueSize), kPieceBytes);
+  const int64_t vs = int64_t(layout.valueSize), nx = layout.dims.x;
+  // Bricks whose rows are short but fill at least a quarter of the file's rows (a volume cut
+  // across x) are read as whole rows through a bounce buffer and cut here, as readBox sieves:
+  // each rank's view is then one contiguous run per slice instead of a piece per row.
+  std::vector<Piece> pieces;
+  for (const BoxRead& r : reads) {
+    const Vec3i s = r.box.size();
+    const bool sieve = !r.box.empty() && s.x < nx && s.x * 4 >= nx;
+    if (!sieve) {
+      for (const BoxRead& slab : cutIntoSlabs({r}, vs, kPieceBytes))
+        pieces.push_back({slab.box, slab.box, static_cast<char*>(slab.dst)});
+      continue;
+    }
+    Box3i rows = r.box;
+    rows.lo.x = 0, rows.hi.x = nx;
+    auto* out = static_cast<char*>(r.dst);
+    for (const BoxRead& slab : cutIntoSlabs({{rows, nullptr}}, vs, kSieveBytes)) {
+      Box3i target = slab.box;
+      target.lo.x = r.box.lo.x, target.hi.x = r.box.hi.x;
+      pieces.push_back({slab.box, target, out});
+      out += target.count() * vs;
+    }
+  }
+  std::vector<char> bounce;
 
   // Two-phase collective buffering on for collective reads; data sieving for independent ones.
   MPI_Info info;
@@ -83,22 +116,24 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
   double rounds = double(pieces.size());
   io.comm->allreduceMax(&rounds, 1);
   for (size_t i = 0; i < size_t(rounds); ++i) {
-    const BoxRead* p = i < pieces.size() ? &pieces[i] : nullptr;
+    const Piece* p = i < pieces.size() ? &pieces[i] : nullptr;
+    const bool sieved = p && !(p->file == p->target);
+    if (sieved) bounce.resize(size_t(p->file.count() * vs));
     MPI_Datatype view = value;
     int count = 0;
     if (p) {
-      const Vec3i s = p->box.size();
+      const Vec3i s = p->file.size();
       const int sub[3] = {int(s.z), int(s.y), int(s.x)};
-      const int start[3] = {int(p->box.lo.z), int(p->box.lo.y), int(p->box.lo.x)};
+      const int start[3] = {int(p->file.lo.z), int(p->file.lo.y), int(p->file.lo.x)};
       MPI_Type_create_subarray(3, sizes, sub, start, MPI_ORDER_C, value, &view);
       MPI_Type_commit(&view);
-      count = int(p->box.count());
+      count = int(p->file.count());
     }
     // set_view is collective: the ranks that failed earlier keep calling it.
     rc = MPI_File_set_view(fh, MPI_Offset(layout.offset), value, view, "native", info);
     MPI_Status status;
     if (rc == MPI_SUCCESS) {
-      void* dst = p ? static_cast<void*>(p->dst) : nullptr;
+      void* dst = !p ? nullptr : sieved ? static_cast<void*>(bounce.data()) : p->dst;
       rc = io.mode == IoMode::Collective ? MPI_File_read_all(fh, dst, count, value, &status)
                                          : MPI_File_read(fh, dst, count, value, &status);
     } else if (io.mode == IoMode::Collective) {
@@ -114,8 +149,14 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
       error = "'" + path + "' ended early: MPI-IO read " + std::to_string(got) + " of " +
               std::to_string(count) + " values of a brick.";
     if (!error.empty()) continue;
-    if (layout.swapBytes) swapBytes(p->dst, p->box.count(), layout.valueSize);
-    io.addProgress(p->box.count() * int64_t(layout.valueSize));
+    if (sieved) {  // the target's rows out of the whole rows read
+      const int64_t sx = p->target.size().x, rows = p->target.count() / sx;
+      for (int64_t row = 0; row < rows; ++row)
+        std::memcpy(p->dst + row * sx * vs, bounce.data() + (row * nx + p->target.lo.x) * vs,
+                    size_t(sx * vs));
+    }
+    if (layout.swapBytes) swapBytes(p->dst, p->target.count(), layout.valueSize);
+    io.addProgress(p->target.count() * vs);
   }
   MPI_Type_free(&value);
   MPI_File_close(&fh);

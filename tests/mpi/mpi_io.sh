@@ -29,7 +29,8 @@ render_case() {  # name, np, reference, input, extra arguments...
   same "$name" "$ref" "$out"
 }
 
-# The values: a smooth blob on a 48x40x36 float32 grid, written as raw, as big-endian BOV with a
+# The values: a smooth blob on a 48x40x36 float32 grid (longest in x, so P = 3 cuts across x and
+# MPI-IO reads those bricks' whole rows and cuts them in memory), written as raw, as big-endian BOV with a
 # byte offset, as 4x2x3 BOV bricklets (12x20x12 each) and as a two-step .visit series.
 /usr/bin/python3 - <<'PY' || { echo "mpi_io: Debian python3 with numpy (python3-numpy) is required"; exit 1; }
 import numpy as np
