@@ -68,11 +68,23 @@ int64_t PlainFile::readUpTo(int64_t offset, void* dst, int64_t bytes) {
   return done;
 }
 
-GzipFile::GzipFile(const std::string& path) : ByteFile(path) {
+GzipFile::GzipFile(const std::string& path, int64_t start) : ByteFile(path) {
   // Open through PlainFile first for its clear messages on missing files and folders.
   { PlainFile check(path); }
-  gz_ = gzopen(path.c_str(), "rb");
-  if (!gz_) throw InputError("Cannot open '" + path + "': " + errnoText(errno) + ".");
+  if (start == 0) {
+    gz_ = gzopen(path.c_str(), "rb");
+    if (!gz_) throw InputError("Cannot open '" + path + "': " + errnoText(errno) + ".");
+  } else {
+    // zlib reads from the descriptor's position and keeps it as the start for gzrewind.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0 && ::lseek(fd, off_t(start), SEEK_SET) == off_t(start))
+      gz_ = gzdopen(fd, "rb");  // gzclose closes fd
+    if (!gz_) {
+      const int e = errno;
+      if (fd >= 0) ::close(fd);
+      throw InputError("Cannot open '" + path + "': " + errnoText(e) + ".");
+    }
+  }
   gzbuffer(gz_, 256 * 1024);
 }
 

@@ -47,7 +47,8 @@ class PlainFile final : public ByteFile {
 // order), and memory stays at zlib's window plus the caller's buffer.
 class GzipFile final : public ByteFile {
  public:
-  explicit GzipFile(const std::string& path);
+  // start: where the gzip stream begins in the file (after an attached header).
+  explicit GzipFile(const std::string& path, int64_t start = 0);
   ~GzipFile() override;
   GzipFile(const GzipFile&) = delete;
   GzipFile& operator=(const GzipFile&) = delete;

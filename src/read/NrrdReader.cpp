@@ -2,10 +2,8 @@
 // headers naming detached data files (one file, a LIST or a numbered series), raw or gzip. The
 // header is parsed here, following teem 1.12's reader, because teem's nrrdLoad reads the whole
 // array and cannot read one brick; whatever brickray's grid cannot show is refused.
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cctype>
@@ -356,63 +354,6 @@ std::optional<std::string> numberedName(const std::string& fmt, int64_t i) {
   return out;
 }
 
-// A gzip stream that starts `start` bytes into a file (after an attached header or skipped
-// lines), read forward as GzipFile reads: gzdopen keeps that start for rewinds.
-class OffsetGzipFile final : public ByteFile {
- public:
-  OffsetGzipFile(const std::string& path, int64_t start) : ByteFile(path) {
-    { PlainFile check(path); }  // its messages for missing files and folders
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0 && ::lseek(fd, off_t(start), SEEK_SET) == off_t(start))
-      gz_ = gzdopen(fd, "rb");  // gzclose closes fd
-    if (!gz_) {
-      const int e = errno;
-      if (fd >= 0) ::close(fd);
-      throw InputError("Cannot open '" + path + "': " + std::strerror(e) + ".");
-    }
-    gzbuffer(gz_, 256 * 1024);
-  }
-  ~OffsetGzipFile() override { gzclose(gz_); }
-  OffsetGzipFile(const OffsetGzipFile&) = delete;
-  OffsetGzipFile& operator=(const OffsetGzipFile&) = delete;
-
-  int64_t readUpTo(int64_t offset, void* dst, int64_t bytes) override {
-    auto fail = [&]() -> int64_t {
-      int code = 0;
-      const char* msg = gzerror(gz_, &code);
-      throw InputError("Cannot read '" + path_ + "': its gzip data is damaged (" +
-                       (msg && *msg ? msg : "unknown zlib error") + ").");
-    };
-    if (offset < pos_) {
-      if (gzrewind(gz_) != 0) fail();
-      pos_ = 0;
-    }
-    if (offset > pos_) {
-      if (gzseek(gz_, z_off_t(offset), SEEK_SET) < 0) fail();
-      pos_ = offset;
-    }
-    auto* out = static_cast<char*>(dst);
-    int64_t done = 0;
-    while (done < bytes) {
-      const int n = gzread(gz_, out + done, unsigned(std::min<int64_t>(bytes - done, 1 << 30)));
-      if (n < 0) fail();
-      if (n == 0) {
-        int code = 0;
-        gzerror(gz_, &code);
-        if (code != Z_OK && code != Z_BUF_ERROR) fail();  // Z_BUF_ERROR: stream cut short
-        break;
-      }
-      done += n;
-      pos_ += n;
-    }
-    return done;
-  }
-
- private:
-  gzFile gz_ = nullptr;
-  int64_t pos_ = 0;  // uncompressed offset of the next byte gzread returns
-};
-
 // One data file: the values of `slabs` consecutive x-y slices of the (z, t) sequence.
 struct Piece {
   std::string path;
@@ -474,7 +415,7 @@ class NrrdSource final : public VolumeSource {
       const Piece& p = pieces_[size_t(piece)];
       open_.reset();
       if (gzip_)
-        open_ = std::make_unique<OffsetGzipFile>(p.path, p.start);
+        open_ = std::make_unique<GzipFile>(p.path, p.start);
       else
         open_ = std::make_unique<PlainFile>(p.path);
       openPiece_ = piece;
