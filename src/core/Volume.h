@@ -20,6 +20,31 @@ const char* scalarName(ScalarType t);  // "uint8", "int16", "float32", ...
 std::optional<ScalarType> parseScalarName(std::string_view s);
 bool isFloating(ScalarType t);
 
+// Calls f with a value of the C++ type that stores t (uint8_t … double) and returns what f
+// returns: the one switch over scalar types that every stage uses.
+template <typename F>
+decltype(auto) visitScalarType(ScalarType t, F&& f) {
+  switch (t) {
+    case ScalarType::UInt8:
+      return f(uint8_t{});
+    case ScalarType::Int8:
+      return f(int8_t{});
+    case ScalarType::UInt16:
+      return f(uint16_t{});
+    case ScalarType::Int16:
+      return f(int16_t{});
+    case ScalarType::UInt32:
+      return f(uint32_t{});
+    case ScalarType::Int32:
+      return f(int32_t{});
+    case ScalarType::Float32:
+      return f(float{});
+    case ScalarType::Float64:
+      break;
+  }
+  return f(double{});
+}
+
 enum class Centering : uint8_t { Nodal, Zonal };
 const char* centeringName(Centering c);
 

@@ -13,29 +13,6 @@ namespace br {
 
 namespace {
 
-// Calls f with a value of the C++ type that stores t.
-template <typename F>
-void withScalarType(ScalarType t, F&& f) {
-  switch (t) {
-    case ScalarType::UInt8:
-      return f(uint8_t{});
-    case ScalarType::Int8:
-      return f(int8_t{});
-    case ScalarType::UInt16:
-      return f(uint16_t{});
-    case ScalarType::Int16:
-      return f(int16_t{});
-    case ScalarType::UInt32:
-      return f(uint32_t{});
-    case ScalarType::Int32:
-      return f(int32_t{});
-    case ScalarType::Float32:
-      return f(float{});
-    case ScalarType::Float64:
-      return f(double{});
-  }
-}
-
 std::string numbers(const Vec3& v) {
   std::ostringstream os;
   os.precision(10);
@@ -53,7 +30,7 @@ std::pair<double, double> valueRange(VolumeSource& source, int64_t slabBytes) {
       std::clamp<int64_t>(slabBytes / std::max<int64_t>(sliceBytes, 1), 1, info.dims.z);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   bool any = false;
-  withScalarType(info.type, [&](auto zero) {
+  visitScalarType(info.type, [&](auto zero) {
     using T = decltype(zero);
     std::vector<T> slab(size_t(slabSlices * sliceValues));
     for (int64_t z = 0; z < info.dims.z; z += slabSlices) {

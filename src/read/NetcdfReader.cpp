@@ -288,24 +288,7 @@ class NetcdfSource final : public VolumeSource {
     checkBoxInside(box, info_.dims, plan_.path);
     if (box.empty()) return;
     std::lock_guard lock(netcdfMutex());
-    switch (plan_.stored) {
-      case ScalarType::UInt8:
-        return readAs<uint8_t>(box, dst);
-      case ScalarType::Int8:
-        return readAs<int8_t>(box, dst);
-      case ScalarType::UInt16:
-        return readAs<uint16_t>(box, dst);
-      case ScalarType::Int16:
-        return readAs<int16_t>(box, dst);
-      case ScalarType::UInt32:
-        return readAs<uint32_t>(box, dst);
-      case ScalarType::Int32:
-        return readAs<int32_t>(box, dst);
-      case ScalarType::Float32:
-        return readAs<float>(box, dst);
-      case ScalarType::Float64:
-        return readAs<double>(box, dst);
-    }
+    visitScalarType(plan_.stored, [&](auto zero) { readAs<decltype(zero)>(box, dst); });
   }
 
  private:

@@ -237,32 +237,8 @@ void TextValues::read(const Box3i& box, void* dst) {
         next_ = 0;
       }
       skip(first - next_);
-      switch (type_) {
-        case ScalarType::UInt8:
-          parse(rowValues, reinterpret_cast<uint8_t*>(out));
-          break;
-        case ScalarType::Int8:
-          parse(rowValues, reinterpret_cast<int8_t*>(out));
-          break;
-        case ScalarType::UInt16:
-          parse(rowValues, reinterpret_cast<uint16_t*>(out));
-          break;
-        case ScalarType::Int16:
-          parse(rowValues, reinterpret_cast<int16_t*>(out));
-          break;
-        case ScalarType::UInt32:
-          parse(rowValues, reinterpret_cast<uint32_t*>(out));
-          break;
-        case ScalarType::Int32:
-          parse(rowValues, reinterpret_cast<int32_t*>(out));
-          break;
-        case ScalarType::Float32:
-          parse(rowValues, reinterpret_cast<float*>(out));
-          break;
-        case ScalarType::Float64:
-          parse(rowValues, reinterpret_cast<double*>(out));
-          break;
-      }
+      visitScalarType(type_,
+                      [&](auto zero) { parse(rowValues, reinterpret_cast<decltype(zero)*>(out)); });
     }
   }
 }

@@ -49,32 +49,8 @@ void computeValueRange(Brick& b, const VolumeInfo& info) {
   double lo = 0, hi = 0;
   bool any = false;
   const void* p = b.data.data();
-  switch (b.type) {
-    case ScalarType::UInt8:
-      scan(static_cast<const uint8_t*>(p), n, lo, hi, any);
-      break;
-    case ScalarType::Int8:
-      scan(static_cast<const int8_t*>(p), n, lo, hi, any);
-      break;
-    case ScalarType::UInt16:
-      scan(static_cast<const uint16_t*>(p), n, lo, hi, any);
-      break;
-    case ScalarType::Int16:
-      scan(static_cast<const int16_t*>(p), n, lo, hi, any);
-      break;
-    case ScalarType::UInt32:
-      scan(static_cast<const uint32_t*>(p), n, lo, hi, any);
-      break;
-    case ScalarType::Int32:
-      scan(static_cast<const int32_t*>(p), n, lo, hi, any);
-      break;
-    case ScalarType::Float32:
-      scan(static_cast<const float*>(p), n, lo, hi, any);
-      break;
-    case ScalarType::Float64:
-      scan(static_cast<const double*>(p), n, lo, hi, any);
-      break;
-  }
+  visitScalarType(b.type,
+                  [&](auto zero) { scan(static_cast<const decltype(zero)*>(p), n, lo, hi, any); });
   double a = lo * info.valueScale + info.valueOffset, c = hi * info.valueScale + info.valueOffset;
   b.minValue = std::fmin(a, c);
   b.maxValue = std::fmax(a, c);

@@ -65,32 +65,9 @@ MacrocellGrid::MacrocellGrid(const Brick& b, const VolumeInfo&) {
         }
         const void* p = b.data.data();
         float lo = 0, hi = 0;
-        switch (b.type) {
-          case ScalarType::UInt8:
-            cellRange(static_cast<const uint8_t*>(p), b, v, lo, hi);
-            break;
-          case ScalarType::Int8:
-            cellRange(static_cast<const int8_t*>(p), b, v, lo, hi);
-            break;
-          case ScalarType::UInt16:
-            cellRange(static_cast<const uint16_t*>(p), b, v, lo, hi);
-            break;
-          case ScalarType::Int16:
-            cellRange(static_cast<const int16_t*>(p), b, v, lo, hi);
-            break;
-          case ScalarType::UInt32:
-            cellRange(static_cast<const uint32_t*>(p), b, v, lo, hi);
-            break;
-          case ScalarType::Int32:
-            cellRange(static_cast<const int32_t*>(p), b, v, lo, hi);
-            break;
-          case ScalarType::Float32:
-            cellRange(static_cast<const float*>(p), b, v, lo, hi);
-            break;
-          case ScalarType::Float64:
-            cellRange(static_cast<const double*>(p), b, v, lo, hi);
-            break;
-        }
+        visitScalarType(b.type, [&](auto zero) {
+          cellRange(static_cast<const decltype(zero)*>(p), b, v, lo, hi);
+        });
         minV[i] = lo;
         maxV[i] = hi;
       }
