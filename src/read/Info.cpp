@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/Error.h"
 #include "read/Parse.h"
 
 namespace br {
@@ -100,7 +101,13 @@ void printInfo(const std::string& input, const OpenOptions& opts, std::ostream& 
       }
       OpenOptions other = opts;
       other.variable = v;
-      auto src = openVolume(input, other);
+      std::unique_ptr<VolumeSource> src;
+      try {
+        src = openVolume(input, other);
+      } catch (const UsageError& e) {  // fewer time steps, or an input that names its variable
+        os << "range of " << v << ": not read: " << e.what() << "\n";
+        continue;
+      }
       const auto [vlo, vhi] = valueRange(*src);
       os << "range of " << v << ": ";
       if (std::isnan(vlo))

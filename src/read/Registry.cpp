@@ -79,7 +79,8 @@ void checkOptions(const VolumeInfo& info, const OpenOptions& options, const std:
     bool found = false;
     std::string all;
     for (const auto& v : info.variables) {
-      found = found || v == options.variable;
+      // A path inside the file (HDF5 /group/name) may be given from the root without its '/'.
+      found = found || v == options.variable || v == "/" + options.variable;
       all += (all.empty() ? "" : ", ") + v;
     }
     if (!found)

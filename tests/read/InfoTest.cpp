@@ -150,26 +150,31 @@ TEST(Info, ListsEveryVariableRangeAndTheTimes) {
   writeText(dir.file("t.cdl"),
             "netcdf t {\ndimensions:\n  time = UNLIMITED ;\n  z = 2 ;\n  y = 2 ;\n  x = 2 ;\n"
             "variables:\n  double time(time) ;\n  float a(time, z, y, x) ;\n"
-            "  short b(time, z, y, x) ;\n    b:scale_factor = 0.5f ;\n"
+            "  short b(time, z, y, x) ;\n    b:scale_factor = 0.5f ;\n  float c(z, y, x) ;\n"
             "data:\n  time = 10, 20 ;\n  a = 1, 2, 3, 4, 5, 6, 7, 8, 0, 0, 0, 0, 0, 0, 0, 9 ;\n"
-            "  b = -4, 0, 0, 0, 0, 0, 0, 6, 0, 0, 0, 0, 0, 0, 0, 100 ;\n}\n");
+            "  b = -4, 0, 0, 0, 0, 0, 0, 6, 0, 0, 0, 0, 0, 0, 0, 100 ;\n"
+            "  c = 0, 1, 2, 3, 4, 5, 6, 7 ;\n}\n");
   const std::string nc = dir.file("t.nc");
   ASSERT_EQ(std::system(("ncgen -k classic -o '" + nc + "' '" + dir.file("t.cdl") + "'").c_str()),
             0)
       << "ncgen (Debian's netcdf-bin) writes this test's file";
   auto kv = info(nc);
-  EXPECT_EQ(kv["variables"], "a b");
+  EXPECT_EQ(kv["variables"], "a b c");
   EXPECT_EQ(kv["time steps"], "2");
   EXPECT_EQ(kv["times"], "10 20");
   EXPECT_EQ(kv["time"], "10");
   EXPECT_EQ(kv["range"], "1 8");
   EXPECT_EQ(kv["range of a"], "1 8");
   EXPECT_EQ(kv["range of b"], "-2 3");  // stored -4..6 times the scale factor 0.5
+  EXPECT_EQ(kv["range of c"], "0 7");
   kv = info(nc, {"b", 1});
   EXPECT_EQ(kv["variable"], "b");
   EXPECT_EQ(kv["time"], "20");
   EXPECT_EQ(kv["range of a"], "0 9");
   EXPECT_EQ(kv["range of b"], "0 50");
+  // c has one time step: its line says why it was not read at step 1, and info still works.
+  EXPECT_EQ(kv["range of c"].rfind("not read: ", 0), 0u) << kv["range of c"];
+  EXPECT_NE(kv["range of c"].find("time step 1"), std::string::npos) << kv["range of c"];
 }
 
 }  // namespace

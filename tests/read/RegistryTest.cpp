@@ -1,4 +1,5 @@
 // openVolume's choice of reader by name and its errors for inputs no reader takes.
+#include "read/Readers.h"
 #include "read/TestUtil.h"
 
 namespace br::test {
@@ -33,6 +34,20 @@ TEST(Registry, SingleStepInputsRefuseOtherTimeStepsAndVariables) {
       },
       {"no variable 'rho'", "it has value"}));
   EXPECT_NO_THROW(openVolume("builtin:noise:4", {"value", 0}));
+}
+
+// A variable that is a path inside the file (HDF5 /group/name) may be named from the root
+// without its leading '/'; any other name must be one of the input's variables.
+TEST(Registry, VariablePathsMayOmitTheLeadingSlash) {
+  VolumeInfo info;
+  info.variables = {"/a/b", "/t"};
+  EXPECT_NO_THROW(checkOptions(info, {"/t", 0}, "f.h5"));
+  EXPECT_NO_THROW(checkOptions(info, {"a/b", 0}, "f.h5"));
+  EXPECT_TRUE(throwsWith<UsageError>(
+      [&] {
+        checkOptions(info, {"b", 0}, "f.h5");
+      },
+      {"f.h5", "no variable 'b'", "/a/b, /t"}));
 }
 
 }  // namespace
