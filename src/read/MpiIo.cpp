@@ -32,10 +32,6 @@ struct Piece {
 
 }  // namespace
 
-int64_t mpiIoPieceBytes() {
-  return kPieceBytes;
-}
-
 bool canUseMpiIo(const IoContext& io) {
   return io.comm && io.comm->size() > 1 && io.comm->mpiComm();
 }
@@ -165,10 +161,6 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
 }
 
 #else
-
-int64_t mpiIoPieceBytes() {
-  return 0;
-}
 
 bool canUseMpiIo(const IoContext&) {
   return false;

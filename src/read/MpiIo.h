@@ -22,7 +22,4 @@ bool canUseMpiIo(const IoContext& io);
 void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
                     const std::vector<BoxRead>& reads, const IoContext& io);
 
-// The slab size readBoxesMpiIo reads per call (bytes), exposed for tests.
-int64_t mpiIoPieceBytes();
-
 }  // namespace br

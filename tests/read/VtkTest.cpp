@@ -255,28 +255,6 @@ const Variable kVariables[] = {
     {"cell_u16", ScalarType::UInt16, 7, true},
 };
 
-template <typename F>
-void withType(ScalarType t, F&& f) {
-  switch (t) {
-    case ScalarType::UInt8:
-      return f(uint8_t{});
-    case ScalarType::Int8:
-      return f(int8_t{});
-    case ScalarType::UInt16:
-      return f(uint16_t{});
-    case ScalarType::Int16:
-      return f(int16_t{});
-    case ScalarType::UInt32:
-      return f(uint32_t{});
-    case ScalarType::Int32:
-      return f(int32_t{});
-    case ScalarType::Float32:
-      return f(float{});
-    case ScalarType::Float64:
-      return f(double{});
-  }
-}
-
 // `values` (x fastest, dims d) with the axes named in `flip` reversed.
 template <typename T>
 std::vector<T> mirrored(const std::vector<T>& values, const Vec3i& d, Vec3i flip) {
@@ -304,7 +282,7 @@ void expectVariable(const std::string& path, const Variable& v, const Vec3i& poi
   EXPECT_EQ(s->info().type, v.type);
   EXPECT_EQ(s->info().centering, v.cell ? Centering::Zonal : Centering::Nodal);
   EXPECT_EQ(s->info().variable, v.name);
-  withType(v.type, [&](auto zero) {
+  visitScalarType(v.type, [&](auto zero) {
     using T = decltype(zero);
     const auto values = mirrored(ramp<T>(d, v.a), d, flip);
     EXPECT_EQ(readAll<T>(*s), values);
