@@ -79,11 +79,13 @@ int run(int argc, char** argv, br::Communicator& comm) {
   info->add_option("--time", infoOpen.timeStep, "time step");
   auto* compare = app.add_subcommand("compare", "compare two PNG images channel by channel");
   std::string imgA, imgB, diffOut;
-  double tolerance = 1;
+  int tolerance = 1;
   compare->add_option("A", imgA, "first PNG")->required();
   compare->add_option("B", imgB, "second PNG")->required();
-  compare->add_option("--tolerance", tolerance,
-                      "largest allowed difference in 1/255 steps (default 1)");
+  compare
+      ->add_option("--tolerance", tolerance,
+                   "largest allowed difference in 8-bit levels (default 1)")
+      ->check(CLI::Range(0, 255));
   compare->add_option("--diff", diffOut, "write the amplified difference as a PNG");
   // Every rank parses the same command line, so every rank reaches the same verdict here.
   if (argc > 1 && argv[1][0] != '-') {
@@ -112,11 +114,11 @@ int run(int argc, char** argv, br::Communicator& comm) {
     }
     if (*compare) {
       if (!root) return 0;
-      br::Image a = br::readPng(imgA), b = br::readPng(imgB);
+      br::ImageLevels a = br::readPngLevels(imgA), b = br::readPngLevels(imgB);
       br::ImageDiff d = br::imageDiff(a, b, tolerance);
       if (!diffOut.empty()) br::writeDiffPng(a, b, diffOut);
-      std::cout << "max difference " << d.maxDiff << "/255, " << d.pixelsOver << " pixel(s) over "
-                << tolerance << "/255\n";
+      std::cout << "max difference " << d.maxDiff << " level(s), " << d.pixelsOver
+                << " pixel(s) over " << tolerance << "\n";
       return d.maxDiff <= tolerance ? 0 : 4;
     }
     br::agree(comm, [&] { br::validate(o); });

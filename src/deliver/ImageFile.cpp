@@ -1,11 +1,7 @@
-// PNG via libpng, JPEG via libjpeg(-turbo), written through a temporary file and rename(2).
+// PNG via libpng, JPEG via libjpeg(-turbo), written through an OutputFile (temporary + rename).
 // libpng and libjpeg report errors by longjmp: the encoder functions below hold only plain C
 // locals between setjmp and the library calls, so a jump never skips a C++ destructor.
 #include "deliver/ImageFile.h"
-
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -23,6 +19,8 @@
 // clang-format on
 
 #include "core/Error.h"
+#include "core/FileCheck.h"
+#include "deliver/OutputFile.h"
 
 namespace br {
 namespace {
@@ -40,10 +38,6 @@ Format formatOf(const std::string& path) {
   throw UsageError("cannot write \"" + path +
                    "\": the image file name must end in .png, .jpg or "
                    ".jpeg.");
-}
-
-[[noreturn]] void cannotWrite(const std::string& path, const std::string& why) {
-  throw OutputError("cannot write \"" + path + "\": " + why + ".");
 }
 
 // ------------------------------------------------------------------ brickray's mark
@@ -174,7 +168,7 @@ bool encodeJpeg(FILE* f, const unsigned char* rgb, int w, int h, JpegError& err)
   return true;
 }
 
-// ------------------------------------------------------------------ file handling
+// ------------------------------------------------------------------ 8-bit levels
 
 unsigned char to8(float v) {
   if (!(v > 0)) return 0;  // also NaN
@@ -182,87 +176,11 @@ unsigned char to8(float v) {
   return static_cast<unsigned char>(std::lround(v * 255.0f));
 }
 
-// A temporary file beside `path`, removed again unless committed by rename.
-class TempFile {
- public:
-  // keepMode: the permissions to give the file (those of the file it replaces), or -1 for the
-  // usual 0666 less the umask.
-  TempFile(const std::string& path, int keepMode) : target_(path) {
-    std::filesystem::path p(path);
-    std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
-    for (int n = 0; n < 100 && fd_ < 0; ++n) {
-      std::string leaf = ".";  // hidden, and named after the target so a stray one is traceable
-      leaf += p.filename().string();
-      leaf += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(n);
-      name_ = (dir / leaf).string();
-      fd_ = ::open(name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-      if (fd_ < 0 && errno != EEXIST) break;
-    }
-    if (fd_ < 0) {
-      int e = errno;
-      struct stat st;
-      bool exists = ::stat(dir.c_str(), &st) == 0;
-      if (!exists && errno == ENOENT)
-        cannotWrite(path, "the folder \"" + dir.string() + "\" does not exist");
-      if (e == ENOTDIR || (exists && !S_ISDIR(st.st_mode)))
-        cannotWrite(path, "\"" + dir.string() + "\" is not a folder");
-      if (e == EACCES || e == EPERM || e == EROFS)
-        cannotWrite(
-            path, "the folder \"" + dir.string() + "\" is not writable (" + std::strerror(e) + ")");
-      cannotWrite(path, std::string("cannot create a file in \"") + dir.string() + "\" (" +
-                            std::strerror(e) + ")");
-    }
-    if (keepMode >= 0) ::fchmod(fd_, mode_t(keepMode));
-    file_ = ::fdopen(fd_, "wb");
-    if (!file_) {
-      ::close(fd_);
-      ::unlink(name_.c_str());
-      cannotWrite(path, std::strerror(errno));
-    }
-  }
-  ~TempFile() {
-    if (file_) std::fclose(file_);
-    if (!committed_) ::unlink(name_.c_str());
-  }
-  FILE* file() { return file_; }
-  // Flushes, closes and renames over the target; throws OutputError (and removes the file).
-  void commit() {
-    bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
-    int e = ok ? 0 : errno;
-    if (std::fclose(file_) != 0 && ok) ok = false, e = errno;
-    file_ = nullptr;
-    if (!ok) cannotWrite(target_, std::strerror(e ? e : EIO));
-    if (::rename(name_.c_str(), target_.c_str()) != 0) cannotWrite(target_, std::strerror(errno));
-    committed_ = true;
-  }
-
- private:
-  std::string target_, name_;
-  int fd_ = -1;
-  FILE* file_ = nullptr;
-  bool committed_ = false;
-};
-
 }  // namespace
 
 void checkImagePath(const std::string& path, bool force) {
   formatOf(path);
-  struct stat st;
-  if (::stat(path.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode)) cannotWrite(path, "it is a folder");
-    // A FIFO, device or socket would block or be clobbered: images go to regular files only.
-    if (!S_ISREG(st.st_mode)) cannotWrite(path, "it is not a regular file");
-    if (!force && !writtenByBrickray(path))
-      throw OutputError("\"" + path +
-                        "\" exists and was not written by brickray; pass --force to overwrite.");
-  }
-  std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  std::error_code ec;
-  if (!std::filesystem::exists(dir, ec))
-    cannotWrite(path, "the folder \"" + dir.string() + "\" does not exist");
-  if (!std::filesystem::is_directory(dir, ec))
-    cannotWrite(path, "\"" + dir.string() + "\" is not a folder");
+  requireWritableOutput(path, "the image", force, writtenByBrickray);
 }
 
 void writeImage(const Image& img, const std::array<float, 3>& background, const std::string& path,
@@ -272,10 +190,6 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
   BR_CHECK_EQ(img.rgba.size(), size_t(img.width) * size_t(img.height) * 4);
 
   checkImagePath(path, force);
-  struct stat st;
-  int keepMode = -1;
-  if (::stat(path.c_str(), &st) == 0)
-    keepMode = int(st.st_mode & 07777);  // keep the permissions of the file being replaced
 
   // The background is applied here and nowhere else: partial and composited images stay
   // premultiplied and transparent where nothing was hit.
@@ -287,23 +201,21 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
       rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
   }
 
-  TempFile tmp(path, keepMode);
+  OutputFile tmp(path, "the image");
   if (format == Format::Png) {
     std::vector<png_bytep> rows(size_t(img.height));
     for (int y = 0; y < img.height; ++y) rows[size_t(y)] = rgb.data() + size_t(y) * img.width * 3;
     PngError err;
-    if (!encodePng(tmp.file(), rows.data(), img.width, img.height, err))
-      cannotWrite(path, err.message);
+    if (!encodePng(tmp.file(), rows.data(), img.width, img.height, err)) tmp.fail(err.message);
   } else {
     JpegError err;
     std::snprintf(err.message, sizeof err.message, "unknown libjpeg error");
-    if (!encodeJpeg(tmp.file(), rgb.data(), img.width, img.height, err))
-      cannotWrite(path, err.message);
+    if (!encodeJpeg(tmp.file(), rgb.data(), img.width, img.height, err)) tmp.fail(err.message);
   }
   tmp.commit();
 }
 
-Image readPng(const std::string& path) {
+ImageLevels readPngLevels(const std::string& path) {
   // libpng's simplified API converts every PNG flavour to 8-bit straight RGBA.
   {
     std::ifstream in(path, std::ios::binary);
@@ -318,13 +230,21 @@ Image readPng(const std::string& path) {
   if (!png_image_begin_read_from_file(&pi, path.c_str()))
     throw InputError("cannot read PNG \"" + path + "\": " + pi.message + ".");
   pi.format = PNG_FORMAT_RGBA;
-  std::vector<unsigned char> buf(PNG_IMAGE_SIZE(pi));
-  if (!png_image_finish_read(&pi, nullptr, buf.data(), 0, nullptr)) {
+  ImageLevels img;
+  img.width = int(pi.width), img.height = int(pi.height);
+  img.rgba.resize(PNG_IMAGE_SIZE(pi));
+  if (!png_image_finish_read(&pi, nullptr, img.rgba.data(), 0, nullptr)) {
     std::string msg = pi.message;
     png_image_free(&pi);
     throw InputError("cannot read PNG \"" + path + "\": " + msg + ".");
   }
-  Image img(int(pi.width), int(pi.height));
+  return img;
+}
+
+Image readPng(const std::string& path) {
+  ImageLevels levels = readPngLevels(path);
+  Image img(levels.width, levels.height);
+  const std::vector<uint8_t>& buf = levels.rgba;
   for (size_t i = 0; i < buf.size(); i += 4) {
     float a = buf[i + 3] / 255.0f;
     for (int k = 0; k < 3; ++k) img.rgba[i + size_t(k)] = buf[i + size_t(k)] / 255.0f * a;

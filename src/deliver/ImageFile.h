@@ -1,7 +1,9 @@
 // Writing the final image to PNG or JPEG (and reading PNGs back for tests and image comparison).
 #pragma once
 #include <array>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/Image.h"
 
@@ -16,12 +18,19 @@ namespace br {
 void writeImage(const Image& img, const std::array<float, 3>& background, const std::string& path,
                 bool force);
 
-// Reads any PNG as premultiplied float RGBA (alpha 1 where the file has none). InputError on
-// failure.
 // The checks writeImage makes before writing (extension, folder, foreign file), for callers
 // that want to fail before spending a render on an image that cannot be written.
 void checkImagePath(const std::string& path, bool force);
 
+// A PNG's own 8-bit levels: straight (not premultiplied) RGBA, 4 bytes a pixel, row 0 on top.
+struct ImageLevels {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgba;
+};
+// Reads any PNG as its 8-bit RGBA levels (alpha 255 where the file has none). InputError on
+// failure.
+ImageLevels readPngLevels(const std::string& path);
+// The same as premultiplied float RGBA.
 Image readPng(const std::string& path);
 
 // True when `path` is a PNG or JPEG that carries brickray's mark.

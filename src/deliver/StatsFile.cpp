@@ -1,16 +1,16 @@
 #include "deliver/StatsFile.h"
 
 #include <sys/resource.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "core/Error.h"
+#include "core/FileCheck.h"
+#include "deliver/OutputFile.h"
 
 namespace br {
 
@@ -20,30 +20,30 @@ double peakRssBytes() {
   return double(u.ru_maxrss) * 1024.0;  // Linux reports kilobytes
 }
 
-void checkStatsPath(const std::string& path, bool force) {
-  namespace fs = std::filesystem;
+namespace {
+
+// brickray's own stats file is at most ~2.5 MB (--frames at most 100000, one frame_s line of
+// ~25 bytes each): anything bigger is not one, and is never read, however large it is.
+constexpr std::uintmax_t kMaxStatsBytes = 4u << 20;
+
+bool writtenByBrickray(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec))
-    throw OutputError("cannot write the stats file " + path + ": it is a directory");
-  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec))
-    throw OutputError("cannot write the stats file " + path + ": it is not a regular file");
-  fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw OutputError("cannot write the stats file " + path + ": the folder " + parent.string() +
-                      " does not exist");
-  if (fs::exists(path, ec) && !force) {
-    std::ifstream in(path);
-    nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
-    if (old.is_discarded() || !old.is_object() || old.value("generator", "") != "brickray")
-      throw OutputError("the stats file " + path +
-                        " exists and was not written by brickray; pass --force to overwrite it");
-  }
+  std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxStatsBytes) return false;
+  std::ifstream in(path, std::ios::binary);
+  std::string text(size_t(size), '\0');
+  if (!in.read(text.data(), std::streamsize(text.size()))) return false;
+  nlohmann::json old = nlohmann::json::parse(text, nullptr, false);
+  return !old.is_discarded() && old.is_object() && old.value("generator", "") == "brickray";
+}
+
+}  // namespace
+
+void checkStatsPath(const std::string& path, bool force) {
+  requireWritableOutput(path, "the stats file", force, writtenByBrickray);
 }
 
 void writeStats(const RunStats& s, const std::string& path, bool force) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  checkStatsPath(path, force);
   nlohmann::json j;
   j["schema"] = 1;
   j["generator"] = "brickray";
@@ -80,24 +80,12 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["peak_rss_bytes_max"] = s.peakRssMax;
   j["peak_rss_bytes_sum"] = s.peakRssSum;
   j["frame_s"] = s.frameSeconds;
-  // A unique temporary beside the target, renamed over it: a failed write never leaves half a
-  // file, and no file of the user's (say "s.json.tmp") is ever touched.
-  std::string tmp = path + ".brickray-XXXXXX";
-  int fd = ::mkstemp(tmp.data());
-  if (fd < 0)
-    throw OutputError("cannot write the stats file " + path + ": " + std::strerror(errno));
-  std::string text = j.dump(2) + "\n";
-  bool ok = ::write(fd, text.data(), text.size()) == ssize_t(text.size());
-  int err = errno;
-  ok = (::close(fd) == 0) && ok;
-  if (ok) {
-    ::chmod(tmp.c_str(), 0644);
-    fs::rename(tmp, path, ec);
-    if (!ec) return;
-    err = ec.value();
-  }
-  ::unlink(tmp.c_str());
-  throw OutputError("cannot write the stats file " + path + ": " + std::strerror(err));
+  checkStatsPath(path, force);
+  OutputFile out(path, "the stats file");
+  const std::string text = j.dump(2) + "\n";
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size())
+    out.fail(std::strerror(errno));
+  out.commit();
 }
 
 }  // namespace br

@@ -132,17 +132,11 @@ br_case; BR_TIMEOUT=5 expect_fail "raw name that links to /dev/zero" 1 "not a re
 cp "$IN/data_8x8x8_uint8.raw" "$IN/locked_8x8x8_uint8.raw"
 chmod 000 "$IN/locked_8x8x8_uint8.raw"
 printf 'DATA_FILE: locked_8x8x8_uint8.raw\nDATA_SIZE: 8 8 8\nDATA_FORMAT: BYTE\n' >"$IN/locked_data.bov"
-if [[ $(id -u) -ne 0 ]]; then
-  br_case; expect_fail "unreadable raw file" 1 "permission denied" render "$IN/locked_8x8x8_uint8.raw" "${S[@]}"
-  br_case; expect_fail "bov whose data is unreadable" 1 "permission denied" render "$IN/locked_data.bov" "${S[@]}"
-elif id nobody >/dev/null 2>&1 && runuser -u nobody -- test -x "$BR" 2>/dev/null; then
-  br_case; chmod 777 "$BR_CASE"
-  BR_AS=nobody expect_fail "unreadable raw file (as nobody)" 1 "permission denied" render "$IN/locked_8x8x8_uint8.raw" "${S[@]}"
-  br_case; chmod 777 "$BR_CASE"
-  BR_AS=nobody expect_fail "bov whose data is unreadable (as nobody)" 1 "permission denied" render "$IN/locked_data.bov" "${S[@]}"
-else
-  br_skip "unreadable file" "running as root without a user nobody who can run $BR"
-fi
+# As root (CI) these run as nobody on a copy of the binary: root reads files whatever their mode.
+br_case; chmod 777 "$BR_CASE"
+BR_UNPRIVILEGED=1 expect_fail "unreadable raw file" 1 "permission denied" render "$IN/locked_8x8x8_uint8.raw" "${S[@]}"
+br_case; chmod 777 "$BR_CASE"
+BR_UNPRIVILEGED=1 expect_fail "bov whose data is unreadable" 1 "permission denied" render "$IN/locked_data.bov" "${S[@]}"
 
 # ------------------------------------------------------------------ builtins (options: exit 2)
 br_case; expect_fail "unknown builtin" 2 "builtin:nosuch.*marschner-lobb" render builtin:nosuch "${S[@]}"

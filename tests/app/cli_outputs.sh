@@ -19,18 +19,11 @@ expect_fail "--out that is a folder without extension" 2 "out.*must end in .png,
 br_case; expect_fail "--out x.bmp" 2 "x.bmp.*must end in .png, .jpg or .jpeg" render $M "${S[@]}" --out x.bmp
 br_case; expect_fail "--out without extension" 2 "must end in .png" render $M "${S[@]}" --out picture
 br_case; expect_fail "--out empty" 2 "must end in .png" render $M "${S[@]}" --out ""
-if id nobody >/dev/null 2>&1 && runuser -u nobody -- test -x "$BR" 2>/dev/null; then
-  br_case  # owned by root, mode 755: nobody cannot create files in it
-  BR_AS=nobody expect_fail "--out into a folder without write permission (as nobody)" 1 "x.png.*permission denied" render $M "${S[@]}" --out x.png
-  br_case
-  BR_AS=nobody expect_fail "--stats into a folder without write permission (as nobody)" 1 "s.json.*permission denied" bench $M "${S[@]}" --frames 1 --stats s.json
-elif [[ $(id -u) -ne 0 ]]; then
-  br_case; chmod 555 "$BR_CASE"
-  expect_fail "--out into a folder without write permission" 1 "x.png.*permission denied" render $M "${S[@]}" --out x.png
-  chmod 755 "$BR_CASE"
-else
-  br_skip "--out into a folder without write permission" "running as root without a user nobody"
-fi
+# A folder the user cannot write to (as root: run as nobody, whom the bits bind).
+br_case; chmod 555 "$BR_CASE"
+BR_UNPRIVILEGED=1 expect_fail "--out into a folder without write permission" 1 "x.png.*permission denied" render $M "${S[@]}" --out x.png
+BR_UNPRIVILEGED=1 expect_fail "--stats into a folder without write permission" 1 "s.json.*permission denied" bench $M "${S[@]}" --frames 1 --stats s.json
+chmod 755 "$BR_CASE"
 br_case; mkfifo pipe.png
 BR_TIMEOUT=5 expect_fail "--out that is a FIFO" 1 "pipe.png" render $M "${S[@]}" --out pipe.png
 br_case; mkfifo pipe.json
@@ -59,9 +52,9 @@ fi
 
 # ------------------------------------------------------------------ stats file
 br_case; mkdir stats
-expect_fail "--stats into a folder (render)" 1 "stats.*directory" render $M "${S[@]}" --out img.png --stats stats
+expect_fail "--stats into a folder (render)" 1 "stats.*folder" render $M "${S[@]}" --out img.png --stats stats
 br_case; mkdir stats
-expect_fail "--stats into a folder (bench)" 1 "stats.*directory" bench $M "${S[@]}" --frames 2 --stats stats
+expect_fail "--stats into a folder (bench)" 1 "stats.*folder" bench $M "${S[@]}" --frames 2 --stats stats
 br_case; expect_fail "--stats into a missing folder" 1 "/nonexistent/dir/s.json.*(does not exist|no such)" bench $M "${S[@]}" --frames 2 --stats /nonexistent/dir/s.json
 br_case; echo '{"mine": true}' >results.json
 expect_fail "--stats over a foreign file" 1 "results.json.*not written by brickray.*--force" bench $M "${S[@]}" --frames 2 --stats results.json
@@ -82,7 +75,11 @@ if expect_ok "--out x.jpg" render $M "${S[@]}" --out x.jpg; then
     BR_LAST_CMD="" br_fail "x.jpg starts with FF D8 FF" "it starts with $(head -c 3 x.jpg | od -An -tx1)"
   fi
 fi
-expect_ok "--out x.jpeg" render $M "${S[@]}" --out x.jpeg && [[ -s x.jpeg ]] && br_pass "x.jpeg is written"
+if expect_ok "--out x.jpeg" render $M "${S[@]}" --out x.jpeg; then
+  if [[ $(head -c 3 x.jpeg | od -An -tx1 | tr -d ' \n') == ffd8ff ]]; then br_pass "x.jpeg is a JPEG"; else
+    BR_LAST_CMD="" br_fail "x.jpeg is a JPEG" "it is missing or starts with $(head -c 3 x.jpeg 2>&1 | od -An -tx1)"
+  fi
+fi
 expect_ok "--out X.PNG (upper case)" render $M "${S[@]}" --out X.PNG && expect_png "X.PNG is a PNG" X.PNG content 32 24
 expect_ok "--out into a subfolder" render $M "${S[@]}" --out "$BR_CASE/x.png" && expect_png "subfolder PNG" x.png content 32 24
 leftovers=$(find "$BR_CASE" -name '*tmp*')

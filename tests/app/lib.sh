@@ -66,17 +66,39 @@ br_snapshot() {
   find "$BR_CASE" -mindepth 1 -printf '%y %P %s %T@\n'
 }
 
-# br_exec ARGS...: runs the binary with ARGS under timeout 60 (or $BR_TIMEOUT) in $BR_CASE, as
-# user $BR_AS when set; sets BR_RC, BR_OUT, BR_ERR (the file names of stdout and stderr).
+# br_exec ARGS...: runs the binary with ARGS under timeout 60 (or $BR_TIMEOUT) in $BR_CASE, as an
+# unprivileged user when $BR_UNPRIVILEGED is set (see br_unprivileged); sets BR_RC, BR_OUT,
+# BR_ERR (the file names of stdout and stderr).
 br_exec() {
   BR_OUT="$T/stdout.$BR_CASE_N"
   BR_ERR="$T/stderr.$BR_CASE_N"
   BR_LAST_CMD="brickray $*"
-  local runner=()
-  [[ -n "${BR_AS:-}" ]] && runner=(runuser -u "$BR_AS" --)
+  local runner=() exe=$BR
+  [[ -n "${BR_UNPRIVILEGED:-}" ]] && { br_unprivileged; runner=("${BR_UNPRIV_RUNNER[@]}"); exe=$BR_UNPRIV_EXE; }
   cd "$BR_CASE" || exit 2
-  "${runner[@]}" timeout "${BR_TIMEOUT:-60}" "$BR" "$@" >"$BR_OUT" 2>"$BR_ERR"
+  "${runner[@]}" timeout "${BR_TIMEOUT:-60}" "$exe" "$@" >"$BR_OUT" 2>"$BR_ERR"
   BR_RC=$?
+}
+
+# br_unprivileged: how to run the binary so that permission bits apply to it. As root (CI on a
+# fresh machine) that is user nobody (uid/gid 65534 where there is no such user) without
+# supplementary groups, on a copy of the binary in $T (mode 755), which that user can reach
+# wherever the build folder is; as anyone else, the binary itself, as that user. Sets
+# BR_UNPRIV_RUNNER (a command prefix, possibly empty) and BR_UNPRIV_EXE.
+br_unprivileged() {
+  [[ -n "${BR_UNPRIV_EXE:-}" ]] && return 0
+  BR_UNPRIV_RUNNER=()
+  BR_UNPRIV_EXE=$BR
+  [[ $(id -u) -ne 0 ]] && return 0
+  local uid gid
+  uid=$(id -u nobody 2>/dev/null || echo 65534)
+  gid=$(id -g nobody 2>/dev/null || echo 65534)
+  BR_UNPRIV_RUNNER=(setpriv --reuid="$uid" --regid="$gid" --clear-groups)
+  mkdir -p "$T/bin" && cp "$BR" "$T/bin/brickray" && chmod 755 "$T/bin" "$T/bin/brickray" ||
+    { echo "$0: cannot copy $BR into $T/bin" >&2; exit 2; }
+  BR_UNPRIV_EXE="$T/bin/brickray"
+  "${BR_UNPRIV_RUNNER[@]}" "$BR_UNPRIV_EXE" --help >/dev/null 2>&1 ||
+    { echo "$0: $BR_UNPRIV_EXE cannot run as uid $uid" >&2; exit 2; }
 }
 
 # expect_fail NAME STATUS PATTERN ARGS...: the run must exit with STATUS, write exactly one

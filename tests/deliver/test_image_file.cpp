@@ -1,6 +1,7 @@
 // Delivery: PNG/JPEG writing with the background applied once, 8-bit rounding, refusal to
 // replace folders and other programs' files, atomic replacement, and PNG reading.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -17,6 +18,7 @@
 // clang-format on
 
 #include "../core/TempDir.h"
+#include "../core/Unprivileged.h"
 #include "core/Error.h"
 #include "deliver/ImageFile.h"
 
@@ -268,13 +270,49 @@ TEST(ImageFile, UnwritablePlacesGiveOutputErrors) {
   EXPECT_EQ(msg.find('\n'), std::string::npos);
   // /proc refuses new files even to root.
   EXPECT_THROW(writeImage(img, {0, 0, 0}, "/proc/brickray-test.png", false), OutputError);
-  if (geteuid() != 0) {  // root ignores permission bits
-    fs::create_directory(dir.file("ro"));
-    fs::permissions(dir.file("ro"), fs::perms::owner_read | fs::perms::owner_exec);
-    msg = messageOf<OutputError>([&] { writeImage(img, {0, 0, 0}, dir.file("ro/a.png"), false); });
-    EXPECT_NE(msg.find("not writable"), std::string::npos) << msg;
-    fs::permissions(dir.file("ro"), fs::perms::owner_all);
-    EXPECT_TRUE(fs::is_empty(dir.file("ro")));
+  // A folder without write permission, tried as a user the bits apply to (root ignores them).
+  fs::create_directory(dir.file("ro"));
+  fs::permissions(dir.file("ro"), fs::perms::owner_read | fs::perms::owner_exec |
+                                      fs::perms::group_read | fs::perms::group_exec |
+                                      fs::perms::others_read | fs::perms::others_exec);
+  EXPECT_TRUE(test::asUnprivilegedUser([&] {
+    std::string m = messageOf<OutputError>([&] {
+      writeImage(img, {0, 0, 0}, dir.file("ro/a.png"), false);
+    });
+    if (m.find("not writable") == std::string::npos)
+      std::fprintf(stderr, "message: %s\n", m.c_str());
+    return m.find("not writable") != std::string::npos;
+  }));
+  fs::permissions(dir.file("ro"), fs::perms::owner_all);
+  EXPECT_TRUE(fs::is_empty(dir.file("ro")));
+}
+
+// Replacing a file keeps its permission bits only: a setuid/setgid/sticky bit of the old file
+// must not pass to an image brickray wrote.
+TEST(ImageFile, ReplacingKeepsPermissionBitsOnly) {
+  test::TempDir dir;
+  Image img(2, 2);
+  std::string f = dir.file("a.png");
+  writeImage(img, {0, 0, 0}, f, false);
+  ASSERT_EQ(::chmod(f.c_str(), 06751 | S_ISVTX), 0);
+  writeImage(img, {0, 0, 0}, f, false);
+  struct stat st;
+  ASSERT_EQ(::stat(f.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0751u);
+}
+
+// A new file's mode is 0666 less the umask, like any new file.
+TEST(ImageFile, NewFilesHonourTheUmask) {
+  test::TempDir dir;
+  Image img(2, 2);
+  for (mode_t mask : {mode_t(022), mode_t(027), mode_t(077)}) {
+    mode_t old = ::umask(mask);
+    std::string f = dir.file(std::to_string(mask) + ".jpg");
+    writeImage(img, {0, 0, 0}, f, false);
+    ::umask(old);
+    struct stat st;
+    ASSERT_EQ(::stat(f.c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 07777, 0666u & ~mask) << "umask " << std::oct << mask;
   }
 }
 

@@ -2,6 +2,8 @@
 // refusal of names without dims or type and of files whose size does not match the name.
 #include "read/TestUtil.h"
 
+#include "../core/Unprivileged.h"
+
 namespace br::test {
 namespace {
 
@@ -107,13 +109,17 @@ TEST(Raw, MissingFileAndFolderAreClearErrors) {
 }
 
 TEST(Raw, UnreadableFileIsAClearError) {
-  if (geteuid() == 0) GTEST_SKIP() << "root reads files whatever their permissions";
+  // Tried as an unprivileged user: root (CI) reads files whatever their permissions.
   TempDir dir;
   const std::string path = dir.file("locked_2x2x2_uint8.raw");
   writeValues(path, std::vector<uint8_t>(8));
   std::filesystem::permissions(path, std::filesystem::perms::none);
-  EXPECT_TRUE(
-      throwsWith<InputError>([&] { openVolume(path); }, {"Cannot open", "Permission denied"}));
+  EXPECT_TRUE(asUnprivilegedUser([&] {
+    auto r =
+        throwsWith<InputError>([&] { openVolume(path); }, {"Cannot open", "Permission denied"});
+    if (!r) std::fprintf(stderr, "%s\n", r.message());
+    return bool(r);
+  }));
 }
 
 }  // namespace
