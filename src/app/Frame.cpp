@@ -92,7 +92,8 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
       bytes += b.stored.count() * int64_t(scalarSize(s.info.type));
     }
     s.readBytes = double(bytes);
-    ReadProgress progress(o.input, bytes, comm.rank() == 0 && ReadProgress::stderrIsTerminal());
+    ReadProgress progress(o.input, bytes,
+                          o.showProgress && comm.rank() == 0 && ReadProgress::stderrIsTerminal());
     src.readBoxes(reads, IoContext{&comm, o.io, progress.counter()});
   });
   s.readSeconds = since(tRead);

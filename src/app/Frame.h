@@ -27,6 +27,7 @@ struct SceneOptions {
   int ghost = 1;
   Vec3 axisScales{1, 1, 1};        // View3D axis3DScales: scale world x, y, z
   IoMode io = IoMode::Collective;  // --io: how ranks share the file
+  bool showProgress = true;        // the read's progress line on rank 0's terminal (not under -q)
 };
 
 // What lives across frames: this rank's bricks, their macrocells and the classification inputs.

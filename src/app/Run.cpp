@@ -1,8 +1,6 @@
 // render and bench: option checks, the view, the frame loop of the benchmark protocol
 // (DESIGN.md section 7) and delivery of the image and the stats file.
-#include <tbb/global_control.h>
 #include <tbb/info.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +11,8 @@
 #include <numeric>
 
 #include "app/Options.h"
+#include "app/Progress.h"
+#include "app/RankThreads.h"
 #include "app/Verdict.h"
 #include "core/Error.h"
 #include "core/ViewFile.h"
@@ -54,7 +54,6 @@ RunStats baseStats(const Options& o, const Scene& s) {
   r.dims = s.info.dims;
   r.type = scalarName(s.info.type);
   r.width = o.width, r.height = o.height;
-  r.threadsPerRank = threadCount(o);
   r.bricks = int(s.decomposition.bricks.size());
   r.renderer = o.rendererName;
   r.compositor = "local";  // one rank: bricks composited in shared memory only
@@ -103,6 +102,7 @@ void validate(Options& o) {
     throw UsageError("--azimuth and --elevation must be finite numbers");
   if (o.scene.open.timeStep < 0) throw UsageError("--time must be 0 or more");
   o.backgroundRgb = parseBackground(o.background);
+  o.scene.showProgress = !o.quiet;
   if (!o.viewFile.empty()) o.scene.axisScales = readViewFile(o.viewFile).axis3DScales;
 }
 
@@ -121,24 +121,43 @@ namespace {
 // What one rank needs for frames: its bricks and, when there are several ranks, a compositor.
 struct Session {
   Session(Options& o, Communicator& c)
-      : threads(tbb::global_control::max_allowed_parallelism, size_t(threadCount(o))),
+      : threads(threadCount(o)),
         comm(c),
-        scene(loadScene(o.scene, c)) {
+        scene(threads.run([&] { return loadScene(o.scene, c); })) {
     if (c.size() > 1) compositor = makeCompositor(o.compositor);
+    // What ran, where it is not what was asked: the fewest threads any rank has, and the
+    // bricks the decomposition made (it splits further until every brick fits 32-bit offsets).
+    double fewest = threads.running();
+    comm.allreduceMin(&fewest, 1);
+    threadsRunning = int(fewest);
+    const bool say = !o.quiet && c.rank() == 0;
+    if (say && threadsRunning != threads.asked())
+      std::cerr << "brickray: note: " << threads.asked() << " thread(s) per rank asked, "
+                << threadsRunning << " ran (oneTBB's limit on this machine).\n";
+    const size_t asked = size_t(o.scene.bricksPerRank) * size_t(c.size());
+    if (say && scene.decomposition.bricks.size() != asked)
+      std::cerr << "brickray: note: --bricks-per-rank " << o.scene.bricksPerRank << " asked, "
+                << scene.decomposition.bricks.size() / size_t(c.size())
+                << " ran, so that every brick's values fit 32-bit offsets.\n";
   }
-  tbb::global_control threads;
+  RankThreads threads;
   Communicator& comm;
   Scene scene;
+  int threadsRunning = 1;  // the fewest threads that joined any rank's arena
   std::unique_ptr<Compositor> compositor;
   Frame frame;
   void render(const View3D& v, const Options& o) {
-    renderFrame(scene, comm, compositor.get(), v, o.width, o.height, o.render, frame);
+    // The rank's calls into the communicator stay on this thread: execute runs f on it.
+    threads.run(
+        [&] { renderFrame(scene, comm, compositor.get(), v, o.width, o.height, o.render, frame); });
   }
 };
 
 // Fills the figures every run reports; collective (memory is max and sum over ranks).
 void finishStats(RunStats& r, Session& ss) {
   r.ranks = ss.comm.size();
+  r.threadsPerRank = ss.threadsRunning;
+  r.bricksPerRank = r.bricks / r.ranks;
   if (ss.compositor) {
     r.compositor = ss.frame.report.algorithm;
     if (!ss.frame.report.reason.empty()) r.compositorReason = ss.frame.report.reason;
@@ -202,7 +221,7 @@ int runBench(Options& o, Communicator& comm) {
   std::vector<double> frameS;
   StageTimes sum;
   double samples = 0, sentMax = 0, sentTotal = 0;
-  bool progress = isatty(2) && !o.quiet && comm.rank() == 0;
+  bool progress = ReadProgress::stderrIsTerminal() && !o.quiet && comm.rank() == 0;
   for (int i = 0; i < o.frames; ++i) {
     View3D v = i < nx ? rotateAboutAxis(v0, 0, 360.0 * (i + 1) / nx)
                       : rotateAboutAxis(v0, 1, 360.0 * (i - nx + 1) / ny);

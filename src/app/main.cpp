@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "app/Launcher.h"
 #include "app/Options.h"
 #include "app/Verdict.h"
 #include "composite/MpiCommunicator.h"
@@ -51,16 +52,8 @@ void addCommon(CLI::App* c, br::Options& o) {
   c->add_flag("--quiet,-q", o.quiet, "print only errors");
 }
 
-// True when a launcher (mpirun, srun, another PMI) started this process as an MPI rank; a plain
-// start runs as one process without initialising MPI.
-bool launchedAsRank() {
-  for (const char* v :
-       {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "SLURM_STEP_ID"})
-    if (std::getenv(v)) return true;
-  return false;
-}
-
-int run(int argc, char** argv, br::Communicator& comm) {
+// threadsAllowed false: one thread per rank whatever --threads says (MPI_THREAD_SINGLE).
+int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
   const bool root = comm.rank() == 0;
   CLI::App app{"brickray: data-distributed volume rendering of structured scientific volumes"};
   app.require_subcommand(1);
@@ -122,6 +115,13 @@ int run(int argc, char** argv, br::Communicator& comm) {
       return d.maxDiff <= tolerance ? 0 : 4;
     }
     br::agree(comm, [&] { br::validate(o); });
+    if (!threadsAllowed) {
+      if (root && !o.quiet)
+        std::cerr << "brickray: note: this MPI provides MPI_THREAD_SINGLE only (brickray needs "
+                     "MPI_THREAD_FUNNELED for threads): running one thread per rank.\n";
+      o.threads = 1;
+      o.scene.showProgress = false;
+    }
     return *render ? br::runRender(o, comm) : br::runBench(o, comm);
   } catch (const br::UsageError& e) {
     if (root) std::cerr << "brickray: " << e.what() << "\n";
@@ -144,17 +144,26 @@ int run(int argc, char** argv, br::Communicator& comm) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const br::Launch launch = br::detectLaunch([](const char* v) { return std::getenv(v); });
 #ifdef BRICKRAY_HAVE_MPI
-  if (launchedAsRank()) {
+  // A plain start runs as one process without initialising MPI.
+  if (launch.underLauncher) {
     br::MpiSession mpi(&argc, &argv);
     int code = 0;
     {
       br::MpiCommunicator comm;
-      code = run(argc, argv, comm);
+      // MPI is called from the main thread only (MPI_THREAD_FUNNELED); a library that cannot
+      // promise even that gets one thread per rank and no progress thread.
+      code = run(argc, argv, comm, mpi.providedThreadLevel() >= MPI_THREAD_FUNNELED);
     }
     return code;
   }
+#else
+  if (std::string why = br::refuseWithoutMpi(launch); !why.empty()) {
+    std::cerr << "brickray: " << why << "\n";
+    return 2;
+  }
 #endif
   br::SingleProcess comm;
-  return run(argc, argv, comm);
+  return run(argc, argv, comm, true);
 }

@@ -75,8 +75,7 @@ void MpiCommunicator::barrier() {
 }
 
 MpiSession::MpiSession(int* argc, char*** argv) {
-  int provided = 0;
-  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided_);
 }
 MpiSession::~MpiSession() {
   MPI_Finalize();

@@ -34,13 +34,18 @@ class MpiCommunicator final : public Communicator {
   std::list<std::pair<MPI_Request, Bytes>> pending_;
 };
 
-// MPI_Init_thread / MPI_Finalize for main(); `active` is false when MPI is not compiled in.
+// MPI_Init_thread (asking for MPI_THREAD_FUNNELED) / MPI_Finalize for main().
 class MpiSession {
  public:
   MpiSession(int* argc, char*** argv);
   ~MpiSession();
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
+  // The thread level MPI_Init_thread provided (MPI_THREAD_SINGLE ... MPI_THREAD_MULTIPLE).
+  int providedThreadLevel() const { return provided_; }
+
+ private:
+  int provided_ = MPI_THREAD_SINGLE;
 };
 
 }  // namespace br

@@ -54,6 +54,7 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["ranks"] = s.ranks;
   j["threads_per_rank"] = s.threadsPerRank;
   j["bricks"] = s.bricks;
+  j["bricks_per_rank"] = s.bricksPerRank;
   j["renderer"] = s.renderer;
   j["compositor"] = s.compositor;
   if (!s.compositorReason.empty()) j["compositor_reason"] = s.compositorReason;

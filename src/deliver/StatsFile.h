@@ -12,7 +12,11 @@ struct RunStats {
   std::string input, type, renderer = "brickray", compositor = "local", simd;
   std::string compositorReason;  // why auto chose the compositor (empty otherwise)
   Vec3i dims;
-  int width = 0, height = 0, ranks = 1, threadsPerRank = 1, bricks = 1, frames = 1;
+  int width = 0, height = 0, ranks = 1, frames = 1;
+  // What ran, not what was asked: the threads that joined each rank's arena (the fewest of any
+  // rank) and the bricks of the decomposition (split further than --bricks-per-rank asked
+  // where a brick would not fit 32-bit offsets).
+  int threadsPerRank = 1, bricks = 1, bricksPerRank = 1;
   double firstFrame = 0, meanFrame = 0, medianFrame = 0, fps = 0;
   double samplesPerFrame = 0, samplesPerSecond = 0, readSeconds = 0;
   std::string io = "collective";  // --io

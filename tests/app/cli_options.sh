@@ -123,4 +123,31 @@ if expect_ok "render --help" render --help; then
   fi
 fi
 
+# ------------------------------------------------------------------ the stats say what ran
+# --threads beyond the cores: every asked thread runs (oneTBB's implicit arena ran only as many
+# as there are cores while the stats said what was asked), the stats say so, nothing on stderr.
+br_case
+cores=$(nproc)
+want=$((cores + 2))
+if expect_ok "--threads $want (cores + 2)" bench $M --size 32x24 --frames 2 --threads $want --stats s.json -q; then
+  got=$("$BR_PY" -c "import json; s = json.load(open('s.json')); print(s['threads_per_rank'], s['bricks'], s['bricks_per_rank'])")
+  if [[ $got == "$want 1 1" ]]; then br_pass "stats say $want threads per rank, 1 brick"; else
+    BR_LAST_CMD="" br_fail "stats say $want threads per rank, 1 brick" "threads_per_rank, bricks, bricks_per_rank: $got"
+  fi
+fi
+
+# -q silences the read's progress line, which shows on a terminal once a read takes a second:
+# a pseudo-terminal from script(1), and a volume that takes seconds to generate on one thread.
+br_case
+PROGRESS=(render builtin:noise:320 --threads 1 --size 16x16 --out n.png)
+script -qec "$(printf '%q ' "$BR" "${PROGRESS[@]}")" /dev/null >loud.txt 2>&1
+script -qec "$(printf '%q ' "$BR" "${PROGRESS[@]}" -q)" /dev/null >quiet.txt 2>&1
+if ! grep -q "reading builtin:noise" loud.txt; then
+  BR_LAST_CMD="" br_fail "a slow read shows a progress line on a terminal" "no progress line: $(head -c 300 loud.txt)"
+elif [[ -s quiet.txt ]]; then
+  BR_LAST_CMD="" br_fail "-q silences the progress line" "it printed: $(head -c 300 quiet.txt | tr '\r' '\n' | head -3)"
+else
+  br_pass "-q silences the progress line (shown without -q)"
+fi
+
 br_finish
