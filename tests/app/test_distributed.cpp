@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <mutex>
 
 #include "MemoryVolume.h"
@@ -43,6 +44,7 @@ struct Case {
   int ranks = 1, perRank = 1;
   std::string compositor = "direct-send";
   bool perspective = true, zoomed = false;
+  int ghost = 1;  // 2 where gradients are taken (shading)
   RenderSettings rs;
 };
 
@@ -63,6 +65,7 @@ Image renderDistributed(VolumeSource& vol, const Case& c, int w, int h) {
   runThreadRanks(c.ranks, [&](Communicator& comm) {
     SceneOptions so;
     so.bricksPerRank = c.perRank;
+    so.ghost = c.ghost;
     Scene s = loadScene(vol, so, comm);
     s.transfer = tf();
     s.lo = 0, s.hi = 1;
@@ -79,7 +82,9 @@ Image renderDistributed(VolumeSource& vol, const Case& c, int w, int h) {
 
 Image renderSingle(VolumeSource& vol, const Case& c, int w, int h) {
   SingleProcess one;
-  Scene s = loadScene(vol, SceneOptions{}, one);
+  SceneOptions so;
+  so.ghost = c.ghost;
+  Scene s = loadScene(vol, so, one);
   s.transfer = tf();
   s.lo = 0, s.hi = 1;
   Frame f;
@@ -95,6 +100,23 @@ double maxDiff(const Image& a, const Image& b) {
   return m;
 }
 
+// P ranks against one process: the samples are the same (global lattice), but each brick sums
+// its own run and the compositor joins the runs with `over` in its own grouping. Measured worst
+// over every case below: 2.4e-7 (2 ulps near 1); tolerance 2e-6, five times that and 500 times
+// below one 8-bit level. (The 8-bit images of the MPI tests then differ by at most one level.)
+constexpr double kRegrouped = 2e-6;
+
+bool sameBits(const Image& a, const Image& b) {
+  return a.width == b.width && a.height == b.height &&
+         std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)) == 0;
+}
+
+double maxAlpha(const Image& a) {
+  double m = 0;
+  for (size_t i = 3; i < a.rgba.size(); i += 4) m = std::max(m, double(a.rgba[i]));
+  return m;
+}
+
 TEST(Distributed, EveryCompositorAndRankCountEqualsOneProcess) {
   const int W = 48, H = 40;
   for (Centering cen : {Centering::Nodal, Centering::Zonal}) {
@@ -103,7 +125,7 @@ TEST(Distributed, EveryCompositorAndRankCountEqualsOneProcess) {
       for (bool zoomed : {false, true}) {
         Case c;
         c.perspective = persp, c.zoomed = zoomed;
-        c.rs.ert = 1.0;  // without early termination only float rounding differs: 1/255
+        c.rs.ert = 1.0;  // without early termination only the grouping of the sums differs
         Image want = renderSingle(vol, c, W, H);
         double alpha = 0;
         for (size_t i = 3; i < want.rgba.size(); i += 4)
@@ -113,7 +135,9 @@ TEST(Distributed, EveryCompositorAndRankCountEqualsOneProcess) {
           for (const std::string& name : compositorNames()) {
             c.ranks = P, c.compositor = name;
             Image got = renderDistributed(vol, c, W, H);
-            EXPECT_LE(maxDiff(want, got), 1.0 / 255)
+            if (P == 1)  // one rank is the single-process frame: the same code, the same bits
+              EXPECT_TRUE(sameBits(want, got)) << name << " differs by " << maxDiff(want, got);
+            EXPECT_LE(maxDiff(want, got), kRegrouped)
                 << "P=" << P << " " << name << " " << centeringName(cen)
                 << (persp ? " perspective" : " ortho") << (zoomed ? " zoomed" : "");
           }
@@ -139,8 +163,54 @@ TEST(Distributed, BricksPerRankUnderRanks) {
   for (int P : {2, 3})
     for (int K : {2, 3}) {
       c.ranks = P, c.perRank = K, c.compositor = "radix-k";
-      EXPECT_LE(maxDiff(want, renderDistributed(vol, c, 48, 40)), 1.0 / 255) << P << "x" << K;
+      EXPECT_LE(maxDiff(want, renderDistributed(vol, c, 48, 40)), kRegrouped) << P << "x" << K;
     }
+}
+
+// Shading takes central differences, so a sample near a rank boundary reads values two cells
+// into the neighbour's brick: with ghost 2 the gradients, and so the picture, equal one process.
+// Measured worst: 1.5e-7; with ghost 1 (the negative check) 0.04 to 0.09.
+TEST(Distributed, ShadedEqualsOneProcessAcrossRankBoundaries) {
+  MemoryVolume vol = blobs({23, 19, 21}, Centering::Nodal);
+  Case c;
+  c.rs.ert = 1.0;
+  c.rs.shade = true;
+  c.ghost = 2;
+  Image want = renderSingle(vol, c, 48, 40);
+  ASSERT_GT(maxAlpha(want), 0.2);
+  for (int P : {2, 3, 5})
+    for (const std::string& name : compositorNames()) {
+      c.ranks = P, c.compositor = name;
+      EXPECT_LE(maxDiff(want, renderDistributed(vol, c, 48, 40)), kRegrouped)
+          << "P=" << P << " " << name;
+    }
+  c.ghost = 1;  // too thin for central differences: the test must see the seams
+  for (int P : {2, 3, 5}) {
+    c.ranks = P, c.compositor = "direct-send";
+    EXPECT_GT(maxDiff(want, renderDistributed(vol, c, 48, 40)), 1.0 / 255) << "P=" << P;
+  }
+}
+
+// --jitter across ranks: each pixel's phase is the same on every rank, so a jittered P-rank
+// frame equals the jittered single-process one. Measured worst: 1.2e-7.
+TEST(Distributed, JitterIsSeamlessAcrossRanks) {
+  MemoryVolume vol = blobs({23, 19, 21}, Centering::Zonal);
+  Case c;
+  c.rs.ert = 1.0;
+  c.rs.jitter = true;
+  Image want = renderSingle(vol, c, 48, 40);
+  Case plain = c;
+  plain.rs.jitter = false;
+  EXPECT_GT(maxDiff(want, renderSingle(vol, plain, 48, 40)), 0.05) << "jitter must move samples";
+  for (int P : {2, 3, 5})
+    for (const std::string& name : compositorNames()) {
+      c.ranks = P, c.compositor = name;
+      EXPECT_LE(maxDiff(want, renderDistributed(vol, c, 48, 40)), kRegrouped)
+          << "P=" << P << " " << name;
+    }
+  c.rs.localLattice = true;  // each brick from its own entry point: seams, and the test fails
+  c.ranks = 3;
+  EXPECT_GT(maxDiff(want, renderDistributed(vol, c, 48, 40)), 1.0 / 255);
 }
 
 }  // namespace

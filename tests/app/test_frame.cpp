@@ -167,26 +167,45 @@ TEST(Frame, EmptySpaceSkippingIsBitIdentical) {
     }
 }
 
-TEST(Frame, ScalarAndNativeSimdAgree) {
-  MemoryVolume v = ringsVolume({40, 36, 44});
-  TransferFunction tf = makeTf(bumps, 0, 1);
-  for (bool shade : {false, true}) {
-    Shot su;
-    su.rs.shade = shade;
-    su.azimuth = 40, su.elevation = -20;
-    su.rs.simd = SimdMode::Scalar;
-    Image a = render(v, tf, su);
-    su.rs.simd = SimdMode::Native;
-    Image b = render(v, tf, su);
-    // Same samples in the same order; only FMA contraction may differ: 1/255 as the issue asks.
-    EXPECT_LE(maxDiff(a, b), 1.0 / 255) << "shade " << shade;
-    EXPECT_GT(maxAlpha(a), 0.1);
-  }
+// The one-lane kernel is the native kernel's Highway code on the same dispatched target
+// (CappedTag<float, 1>): the same operations in the same order, MulAdd the same instruction (an
+// FMA where the target has one, in both), so there is no FMA difference to allow for and the
+// images must be bit-identical. Measured: 0 difference in all 18 cases below (AVX3).
+TEST(Frame, ScalarAndNativeSimdAreBitIdentical) {
+  TransferFunction tf = makeTf(bumps, 0, 1), tf16 = makeTf(bumps, 0, 30000);
+  MemoryVolume nodal = ringsVolume({40, 36, 44}),
+               zonal = ringsVolume({33, 29, 31}, Centering::Zonal);
+  MemoryVolume int16(makeInfo({30, 34, 26}, ScalarType::Int16),
+                     [](int64_t x, int64_t y, int64_t z) {
+                       return double((x * 37 + y * 11 + z * 5) % 100) * 300;
+                     });
+  for (MemoryVolume* v : {&nodal, &zonal, &int16})
+    for (int mode = 0; mode < 6; ++mode) {
+      Shot su;
+      su.bricks = mode == 5 ? 4 : 1;
+      su.rs.shade = mode == 1 || mode == 5;
+      su.rs.jitter = mode == 2;
+      su.rs.samplingRate = mode == 3 ? 2.5 : 1;
+      su.perspective = mode != 4;
+      su.azimuth = 40 + 10 * mode, su.elevation = -20 + 7 * mode;
+      const TransferFunction& t = v == &int16 ? tf16 : tf;
+      su.rs.simd = SimdMode::Scalar;
+      Image a = render(*v, t, su);
+      su.rs.simd = SimdMode::Native;
+      Image b = render(*v, t, su);
+      ASSERT_GT(maxAlpha(a), 0.05) << "mode " << mode;
+      EXPECT_EQ(0, std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)))
+          << "mode " << mode << ": differs by up to " << maxDiff(a, b);
+    }
 }
 
+// K bricks composited against the undivided volume: the samples are the same by the global
+// lattice, but each brick sums its own run of samples and `over` then joins the runs, so the
+// float sums are grouped differently. Measured worst: 3.6e-7 (3 ulps near 1) over these 28
+// cases; tolerance 2e-6, five times that and still 500 times below one 8-bit level.
+constexpr double kRegrouped = 2e-6;
+
 // The heart of the single-process suite: K bricks composited equal the undivided volume.
-// Tolerance 1/255 (one 8-bit step): samples are bit-identical by the global lattice, only the
-// grouping of the `over` sums differs (float rounding, ~1e-6).
 TEST(Frame, BricksEqualOneBrick) {
   for (Centering c : {Centering::Nodal, Centering::Zonal})
     for (bool persp : {false, true}) {
@@ -201,7 +220,7 @@ TEST(Frame, BricksEqualOneBrick) {
       for (int k = 2; k <= 8; ++k) {
         su.bricks = k;
         Image many = render(v, tf, su);
-        EXPECT_LE(maxDiff(one, many), 1.0 / 255)
+        EXPECT_LE(maxDiff(one, many), kRegrouped)
             << "bricks " << k << " " << centeringName(c) << (persp ? " perspective" : " ortho");
       }
     }
@@ -233,6 +252,26 @@ TEST(Frame, LocalLatticeBreaksTheBrickTest) {
   su.rs.localLattice = true;
   Image many = render(v, tf, su);
   EXPECT_GT(maxDiff(one, many), 1.0 / 255);
+}
+
+// --jitter moves each pixel's lattice by its own phase, the same in every brick: a jittered
+// render in K bricks equals the jittered undivided one (no seams), to the same regrouping.
+TEST(Frame, JitteredBricksEqualOneJitteredBrick) {
+  MemoryVolume v = ringsVolume({33, 29, 31});
+  TransferFunction tf = makeTf(bumps, 0, 1);
+  Shot su;
+  su.rs.ert = 1.0;
+  su.azimuth = 35, su.elevation = 25;
+  Image plain = render(v, tf, su);
+  su.rs.jitter = true;
+  Image one = render(v, tf, su);
+  EXPECT_GT(maxDiff(plain, one), 0.05) << "jitter must move the samples";
+  for (int k = 2; k <= 8; ++k) {
+    su.bricks = k;
+    EXPECT_LE(maxDiff(one, render(v, tf, su)), kRegrouped) << "bricks " << k;
+  }
+  su.rs.localLattice = true;  // each brick from its own entry point: seams, and the test fails
+  EXPECT_GT(maxDiff(one, render(v, tf, su)), 1.0 / 255);
 }
 
 TEST(Frame, EveryScalarTypeRendersTheSameValues) {

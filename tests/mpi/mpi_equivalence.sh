@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Real MPI: mpirun -np P brickray render equals one process for P in {1,2,3,4,5,7,8} and every
 # compositor (small volume and image so the sweep stays within a couple of minutes on 2 cores;
-# the threads-as-ranks tests cover the big sweep). Tolerance: 1/255 with early termination off
-# (samples are bit-identical; only the grouping of `over` differs), 3/255 with the default.
+# the threads-as-ranks tests cover the big sweep). Tolerance, in 8-bit levels: 1 with early
+# termination off (the samples are the same; only the grouping of the float sums differs, by
+# ~2e-7, which can move a channel across a rounding boundary by one level and no more), 3 with
+# the default (a brick may stop at a slightly different opacity). Also shaded (ghost 2: the
+# gradients cross rank boundaries) at P = 2, 3, 5 and jittered at P = 3, against one process.
 set -u
 BR=$(readlink -f "$1")
 T=$(mktemp -d)
@@ -32,6 +35,18 @@ for proj in --perspective --ortho; do
         fails=$((fails + 1)); echo "FAIL P=$P $comp $proj: mpirun exited non-zero"
       fi
     done
+  done
+done
+# Shaded and jittered: the same picture as one process, ERT off.
+for extra in --shade --jitter; do
+  "$BR" render $vol "${common[@]}" $extra --ert 1 --out "ref$extra.png" || { echo "FAIL reference render $extra"; exit 1; }
+  for P in 2 3 5; do
+    [[ $extra == --jitter && $P != 3 ]] && continue
+    if timeout 120 "${MPIRUN[@]}" "$P" "$BR" render $vol "${common[@]}" $extra --ert 1 --out "p$P$extra.png"; then
+      check "P=$P $extra" "ref$extra.png" "p$P$extra.png" 1
+    else
+      fails=$((fails + 1)); echo "FAIL P=$P $extra: mpirun exited non-zero"
+    fi
   done
 done
 # Default early termination, zoomed so some ranks' bricks are off screen.

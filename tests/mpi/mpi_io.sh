@@ -95,6 +95,11 @@ VIEW=(--size 64x64 --background 0,0,0 --opacity flat:0.5 --range 0:255)
 if run 1 render "$BIG" "${VIEW[@]}" --out big1.png --stats big1.json; then
   if python3 "$T/pngcheck.py" big1.png content 64 64; then br_pass "sparse 2 GiB file, 1 process"
   else br_fail "sparse 2 GiB file, 1 process" "the far corner's cube is missing"; fi
+  # One 2.2 GB brick would pass 32-bit offsets: the decomposition makes 2, and says so.
+  bpr=$("$BR_PY" -c "import json; print(json.load(open('big1.json'))['bricks_per_rank'])")
+  if [ "$bpr" = 2 ] && grep -q "^brickray: note: --bricks-per-rank 1 asked, 2 ran" run.log; then
+    br_pass "sparse 2 GiB file, 1 process: 2 bricks ran, as the stats and stderr say"
+  else br_fail "sparse 2 GiB file, 1 process: bricks" "bricks_per_rank $bpr; stderr: $(head -3 run.log)"; fi
 else br_fail "sparse 2 GiB file, 1 process" "$(tail -3 run.log)"; fi
 for io in collective; do  # (independent MPI-IO is covered above; each run here takes a while)
   if run 3 render "$BIG" "${VIEW[@]}" --io "$io" --out "big3_$io.png" --stats "big3_$io.json"; then
