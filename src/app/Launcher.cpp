@@ -1,5 +1,6 @@
 #include "app/Launcher.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace br {
@@ -17,11 +18,13 @@ Launch detectLaunch(const std::function<const char*(const char*)>& env) {
       l.variable = std::string(v) + "=" + s;
     }
   }
-  for (const char* v : {"PMIX_RANK", "PMI_RANK", "OMPI_COMM_WORLD_RANK"})
-    if (env(v)) {
-      l.underLauncher = true;
-      if (l.variable.empty()) l.variable = std::string(v) + "=" + env(v);
-    }
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK", "SLURM_PROCID"}) {
+    const char* s = env(v);
+    if (!s || (std::string(v) == "SLURM_PROCID" && !env("SLURM_STEP_NUM_TASKS"))) continue;
+    l.underLauncher = true;
+    if (l.variable.empty()) l.variable = std::string(v) + "=" + s;
+    l.rank = std::max(l.rank, std::atoi(s));
+  }
   return l;
 }
 

@@ -10,6 +10,7 @@ namespace br {
 struct Launch {
   bool underLauncher = false;  // some launcher variable is set
   int ranks = 0;               // ranks the launcher started; 0 when it does not say
+  int rank = 0;                // this process's rank; 0 when the launcher does not say
   std::string variable;        // the variable that told, for messages ("OMPI_COMM_WORLD_SIZE=4")
 };
 
@@ -19,7 +20,7 @@ struct Launch {
 Launch detectLaunch(const std::function<const char*(const char*)>& env);
 
 // The refusal of a build without MPI started as one of several ranks (or of an unknown number);
-// empty when it may run as one process.
+// empty when it may run as one process. Every rank refuses; rank 0 alone prints it.
 std::string refuseWithoutMpi(const Launch& l);
 
 }  // namespace br

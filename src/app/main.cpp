@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
   }
 #else
   if (std::string why = br::refuseWithoutMpi(launch); !why.empty()) {
-    std::cerr << "brickray: " << why << "\n";
+    if (launch.rank == 0) std::cerr << "brickray: " << why << "\n";
     return 2;
   }
 #endif

@@ -29,15 +29,16 @@ TEST(Launcher, EachLauncherIsRecognised) {
       << "a Slurm batch script's own environment is no launch";
   struct Case {
     std::map<std::string, std::string> env;
-    int ranks;
+    int ranks, rank;
   };
-  for (const Case& c : {Case{{{"OMPI_COMM_WORLD_SIZE", "4"}, {"OMPI_COMM_WORLD_RANK", "1"}}, 4},
-                        Case{{{"PMI_SIZE", "3"}, {"PMI_RANK", "0"}}, 3},
-                        Case{{{"SLURM_STEP_NUM_TASKS", "16"}, {"SLURM_PROCID", "5"}}, 16},
-                        Case{{{"PMIX_RANK", "2"}}, 0}}) {
+  for (const Case& c : {Case{{{"OMPI_COMM_WORLD_SIZE", "4"}, {"OMPI_COMM_WORLD_RANK", "1"}}, 4, 1},
+                        Case{{{"PMI_SIZE", "3"}, {"PMI_RANK", "0"}}, 3, 0},
+                        Case{{{"SLURM_STEP_NUM_TASKS", "16"}, {"SLURM_PROCID", "5"}}, 16, 5},
+                        Case{{{"PMIX_RANK", "2"}}, 0, 2}}) {
     Launch l = launchWith(c.env);
     EXPECT_TRUE(l.underLauncher) << c.env.begin()->first;
     EXPECT_EQ(l.ranks, c.ranks) << c.env.begin()->first;
+    EXPECT_EQ(l.rank, c.rank) << c.env.begin()->first;
     std::string why = refuseWithoutMpi(l);
     EXPECT_NE(why.find("without MPI"), std::string::npos) << why;
     EXPECT_NE(why.find(l.variable), std::string::npos) << why;
