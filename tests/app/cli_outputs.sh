@@ -85,4 +85,26 @@ expect_ok "--out into a subfolder" render $M "${S[@]}" --out "$BR_CASE/x.png" &&
 leftovers=$(find "$BR_CASE" -name '*tmp*')
 [[ -z "$leftovers" ]] && br_pass "no temporary files are left" || BR_LAST_CMD="" br_fail "no temporary files are left" "$leftovers"
 
+# ------------------------------------------------------------------ compare
+# Two PNGs one level apart at every level 0..254: tolerance 1 passes, 0 fails (exit 4). Scaled
+# to floats, 1/255 * 255 came out above 1 at levels 1, 2, 4, ..., 128 and tolerance 1 failed.
+br_case
+"$BR_PY" - "$BR_CASE" <<'PY'
+import struct, sys, zlib
+def png(path, levels):
+    def chunk(k, b): return struct.pack('>I', len(b)) + k + b + struct.pack('>I', zlib.crc32(k + b) & 0xffffffff)
+    raw = b'\x00' + bytes(v for v in levels for _ in range(3))
+    open(path, 'wb').write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', len(levels), 1, 8, 2, 0, 0, 0))
+                           + chunk(b'IDAT', zlib.compress(raw)) + chunk(b'IEND', b''))
+png(sys.argv[1] + '/lo.png', range(0, 255))
+png(sys.argv[1] + '/hi.png', range(1, 256))
+PY
+if expect_ok "compare one level apart, --tolerance 1" compare lo.png hi.png --tolerance 1; then
+  br_pass "compare one level apart, --tolerance 1"
+fi
+br_exec compare lo.png hi.png --tolerance 0
+if [[ $BR_RC -eq 4 ]]; then br_pass "compare one level apart, --tolerance 0 exits 4"; else
+  br_fail "compare one level apart, --tolerance 0 exits 4" "exit status $BR_RC"
+fi
+
 br_finish
