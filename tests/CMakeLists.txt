@@ -2,7 +2,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(BRICKRAY_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real volumes for tests")
+# The real volumes (tests/data/prepare.py lists them): the fixture data.prepare makes them in the
+# build tree from the Debian packages that ship them (scripts/deps --test installs those) and
+# fails, naming the package, when one is missing. Every test requires it, so none runs without
+# its data. (A plain variable: a cached value from an older build folder must not win.)
+unset(BRICKRAY_DATA_DIR CACHE)
+set(BRICKRAY_DATA_DIR "${CMAKE_BINARY_DIR}/testdata")
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME data.prepare
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/data/prepare.py ${BRICKRAY_DATA_DIR})
+set_tests_properties(data.prepare PROPERTIES FIXTURES_SETUP brickray_data TIMEOUT 120)
 
 foreach(stage core read render composite deliver app)
   file(GLOB _t CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
@@ -12,7 +21,8 @@ foreach(stage core read render composite deliver app)
     target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(test_${stage} PRIVATE
       BRICKRAY_DATA_DIR="${BRICKRAY_DATA_DIR}" BRICKRAY_EXE="$<TARGET_FILE:brickray>")
-    gtest_discover_tests(test_${stage} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${stage}.")
+    gtest_discover_tests(test_${stage} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${stage}."
+      PROPERTIES FIXTURES_REQUIRED brickray_data)
   endif()
 endforeach()
 
@@ -22,7 +32,7 @@ file(GLOB _sh CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_*.sh)
 foreach(script ${_sh})
   get_filename_component(_n ${script} NAME_WE)
   add_test(NAME app.${_n} COMMAND bash ${script} $<TARGET_FILE:brickray> ${BRICKRAY_DATA_DIR})
-  set_tests_properties(app.${_n} PROPERTIES TIMEOUT 300)
+  set_tests_properties(app.${_n} PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED brickray_data)
 endforeach()
 
 # Real MPI (mpirun --oversubscribe) at several rank counts, when built with MPI.
@@ -35,6 +45,7 @@ if(BRICKRAY_MPI)
     # OpenMPI's own start-up allocations (strdup in dlopened MCA components) are never freed, so
     # LeakSanitizer fails every rank of an asan build at exit; address and UB checks stay on.
     set_tests_properties(mpi.${_n} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
-      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" FIXTURES_REQUIRED brickray_data)
   endforeach()
 endif()
+

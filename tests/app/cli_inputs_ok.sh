@@ -50,7 +50,7 @@ if [[ -f "$DATA/ch2.nii.gz" ]]; then
   expect_render "nachr water density renders" content "$DATA/nachr_water_density_46x46x78_float32.raw"
   expect_info "info nachr water density" "$DATA/nachr_water_density_46x46x78_float32.raw" "dims: 46x46x78" "type: float32"
 else
-  br_skip "real volumes" "no $DATA/ch2.nii.gz"
+  BR_LAST_CMD="" br_fail "real volumes" "no $DATA/ch2.nii.gz (the CTest fixture data.prepare makes it)"
 fi
 
 # ------------------------------------------------------------------ volumes made here

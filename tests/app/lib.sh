@@ -21,6 +21,12 @@ br_init() {
   fi
   BR=$(readlink -f "$1")
   DATA=$(readlink -f "$2")
+  # The real volumes (the CTest fixture data.prepare makes them): cases that name one must not
+  # meet an empty path.
+  if [[ ! -f "$DATA/ch2.nii.gz" ]]; then
+    echo "$0: no real volumes in '$2' (the CTest fixture data.prepare makes them)" >&2
+    exit 2
+  fi
   T=$(mktemp -d "${TMPDIR:-/tmp}/brickray-cli.XXXXXX")
   chmod 755 "$T"  # so that the unreadable-file case can run as another user
   trap 'rm -rf "$T"' EXIT

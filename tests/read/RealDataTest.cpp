@@ -1,6 +1,6 @@
-// The real volumes in the shared data folder: their metadata must match its README, and reads
-// of sub-boxes must agree with whole reads and across formats of the same data.
-#include <filesystem>
+// The real volumes that the fixture data.prepare makes from Debian packages (tests/data/prepare.py
+// lists them): their metadata must match what the packages document, and reads of sub-boxes
+// must agree with whole reads and across formats of the same data. A missing volume fails.
 #include <map>
 #include <sstream>
 
@@ -13,9 +13,6 @@ namespace {
 std::string dataFile(const std::string& name) {
   return std::string(BRICKRAY_DATA_DIR) + "/" + name;
 }
-
-#define SKIP_WITHOUT(name) \
-  if (!std::filesystem::exists(dataFile(name))) GTEST_SKIP() << "no " << dataFile(name)
 
 std::map<std::string, std::string> info(const std::string& input, const OpenOptions& o = {}) {
   std::ostringstream out;
@@ -39,8 +36,7 @@ void expectSpacing(const std::string& text, Vec3 want, double tol) {
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(got[a], want[a], tol) << text;
 }
 
-TEST(RealData, Ch2MatchesTheReadme) {
-  SKIP_WITHOUT("ch2.nii.gz");
+TEST(RealData, Ch2MatchesItsPackage) {
   auto kv = info(dataFile("ch2.nii.gz"));
   EXPECT_EQ(kv["dims"], "181x217x181");
   EXPECT_EQ(kv["type"], "uint8");
@@ -51,8 +47,7 @@ TEST(RealData, Ch2MatchesTheReadme) {
   EXPECT_EQ(kv["range"], "0 254");  // computed independently with Python's gzip module
 }
 
-TEST(RealData, Example4dMatchesTheReadmeAndHasTwoTimeSteps) {
-  SKIP_WITHOUT("example4d.nii.gz");
+TEST(RealData, Example4dMatchesItsPackageAndHasTwoTimeSteps) {
   auto kv = info(dataFile("example4d.nii.gz"));
   EXPECT_EQ(kv["dims"], "128x96x24");
   EXPECT_EQ(kv["type"], "int16");
@@ -63,21 +58,22 @@ TEST(RealData, Example4dMatchesTheReadmeAndHasTwoTimeSteps) {
   EXPECT_EQ(kv["range"], "0 1162");
   auto second = info(dataFile("example4d.nii.gz"), {"", 1});
   EXPECT_EQ(second["range"], "0 1140");
-  // The header records pixdim[4] = 2000 with xyzt_units saying seconds (the README's TR 2 s
-  // means the units field is wrong); info reports what the header records.
+  // The header records pixdim[4] = 2000 with xyzt_units saying seconds (nibabel documents a TR
+  // of 2 s, so the units field is wrong); info reports what the header records.
   EXPECT_EQ(second["time"], "2000");
   EXPECT_THROW(info(dataFile("example4d.nii.gz"), {"", 2}), UsageError);
 }
 
-TEST(RealData, CraniumBovAndRawMatchTheReadmeAndEachOther) {
-  SKIP_WITHOUT("cranium_ct.bov");
+TEST(RealData, CraniumBovAndRawMatchTheProjectAndEachOther) {
   auto kv = info(dataFile("cranium_ct.bov"));
   EXPECT_EQ(kv["dims"], "256x256x108");
   EXPECT_EQ(kv["type"], "int16");
   EXPECT_EQ(kv["centering"], "zonal");
   expectSpacing(kv["spacing"], {0.957, 0.957, 1.5}, 1e-3);
   EXPECT_EQ(kv["variable"], "hu");
-  EXPECT_EQ(kv["range"], "-1024 2986");  // README: Hounsfield units -1024 ... 2986
+  // Hounsfield units; computed independently with numpy (the project's main.plist claims a
+  // scalar_range up to 3033, which no voxel reaches).
+  EXPECT_EQ(kv["range"], "-1024 2986");
   auto raw = info(dataFile("cranium_ct_256x256x108_int16.raw"));
   EXPECT_EQ(raw["dims"], "256x256x108");
   EXPECT_EQ(raw["type"], "int16");
@@ -91,8 +87,7 @@ TEST(RealData, CraniumBovAndRawMatchTheReadmeAndEachOther) {
   EXPECT_EQ(part, cut(readAll<int16_t>(*bov), bov->info().dims, b));
 }
 
-TEST(RealData, NachrMatchesTheReadme) {
-  SKIP_WITHOUT("nachr_water_density_46x46x78_float32.raw");
+TEST(RealData, NachrMatchesItsGrid) {
   auto kv = info(dataFile("nachr_water_density_46x46x78_float32.raw"));
   EXPECT_EQ(kv["dims"], "46x46x78");
   EXPECT_EQ(kv["type"], "float32");
@@ -100,7 +95,6 @@ TEST(RealData, NachrMatchesTheReadme) {
 }
 
 TEST(RealData, GzipSubBoxesMatchTheWholeVolume) {
-  SKIP_WITHOUT("ch2.nii.gz");
   auto s = openVolume(dataFile("ch2.nii.gz"));
   const auto whole = readAll<uint8_t>(*s);
   for (const Box3i& b : {Box3i{{90, 100, 90}, {120, 101, 140}}, Box3i{{0, 0, 0}, {181, 217, 1}},
