@@ -3,7 +3,8 @@
 # (tolerance 1/255 against raw at the same P: the values read are exact, so the pictures
 # should be too; the tolerance covers float rounding only). The files
 # are written by each format's own tools: teem's unu (NRRD), netCDF4-python (NetCDF), h5py
-# (HDF5), VTK's writers (python3-vtk9: .vti appended+zlib and base64, legacy .vtk binary), a
+# (HDF5), VTK's writers (vtkmodules of python3-vtk9 or python3-paraview: .vti appended+zlib
+# and base64, legacy .vtk binary), a
 # NIfTI-1 header laid out per the standard, and a BOV header.
 # Usage: bash mpi_formats.sh BRICKRAY_EXE DATA_DIR
 set -u
@@ -15,7 +16,7 @@ PY=/usr/bin/python3  # Debian's, with numpy, h5py, netCDF4 and vtk
 UNU=$(command -v unu || command -v teem-unu) || { echo "mpi_formats: teem's unu (teem-apps) is required"; exit 1; }
 
 # A smooth blob plus ripples on 48x40x36 float32 values, spacing 1, origin 0, nodal.
-$PY - <<'PY' || { echo "mpi_formats: Debian python3 with numpy, h5py, netCDF4 and vtk is required"; exit 1; }
+$PY - <<'PY' || { echo "mpi_formats: Debian python3 with numpy, h5py, netCDF4 and VTK (python3-vtk9 or python3-paraview) is required"; exit 1; }
 import gzip, struct
 import numpy as np
 import h5py, netCDF4

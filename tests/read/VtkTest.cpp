@@ -1,5 +1,5 @@
 // VTK image data written by VTK's own writers (vtkXMLImageDataWriter, vtkStructuredPointsWriter
-// and vtkDataSetWriter of Debian's python3-vtk9, run once for all Vtk suites): every type in
+// and vtkDataSetWriter of VTK's Python, run once for all Vtk suites): every type in
 // every XML encoding (ascii, inline base64, appended raw and base64; zlib blocks of 64 bytes or
 // none; UInt32 and UInt64 headers; both byte orders), pieces, flipped axes, legacy ASCII and
 // BINARY files, and every input the readers refuse, most of them VTK's files cut or edited.
@@ -18,8 +18,15 @@ namespace {
 constexpr const char* kWriter = R"PY(
 import sys
 import numpy as np
-import vtk
-from vtk.util.numpy_support import numpy_to_vtk
+# vtkmodules, which both python3-vtk9 and ParaView's python3-paraview provide (and only the
+# modules used: ParaView's "import vtk" loads every module it has).
+from vtkmodules.vtkCommonCore import vtkStringArray
+from vtkmodules.vtkCommonDataModel import vtkImageData
+from vtkmodules.vtkCommonExecutionModel import vtkAlgorithm, vtkStreamingDemandDrivenPipeline
+from vtkmodules.vtkFiltersSources import vtkSphereSource
+from vtkmodules.vtkIOLegacy import vtkDataSetWriter, vtkPolyDataWriter, vtkStructuredPointsWriter
+from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLPolyDataWriter
+from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
 
 out = sys.argv[1]
@@ -57,14 +64,14 @@ class Ramp(VTKPythonAlgorithmBase):
 
     def RequestInformation(self, request, inInfo, outInfo):
         info = outInfo.GetInformationObject(0)
-        info.Set(vtk.vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT(), self.whole, 6)
-        info.Set(vtk.vtkAlgorithm.CAN_PRODUCE_SUB_EXTENT(), 1)
+        info.Set(vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT(), self.whole, 6)
+        info.Set(vtkAlgorithm.CAN_PRODUCE_SUB_EXTENT(), 1)
         return 1
 
     def RequestData(self, request, inInfo, outInfo):
         info = outInfo.GetInformationObject(0)
-        e = info.Get(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_EXTENT())
-        img = vtk.vtkImageData.GetData(outInfo)
+        e = info.Get(vtkStreamingDemandDrivenPipeline.UPDATE_EXTENT())
+        img = vtkImageData.GetData(outInfo)
         img.SetExtent(e)
         img.SetOrigin(self.origin)
         img.SetSpacing(self.spacing)
@@ -86,7 +93,7 @@ class Ramp(VTKPythonAlgorithmBase):
             add(cd, (7 + cls).astype(np.uint16), "cell_u16")
             cd.SetActiveScalars("cell_u16")
         if self.arrays == "strings":
-            s = vtk.vtkStringArray()
+            s = vtkStringArray()
             s.SetName("names")
             for q in range(len(pts)):
                 s.InsertNextValue("v%d" % q)
@@ -100,7 +107,7 @@ def write(w, name):
 
 def xml(name, src, mode="appended", encode=False, comp="zlib", header="UInt32", big=False,
         pieces=1):
-    w = vtk.vtkXMLImageDataWriter()
+    w = vtkXMLImageDataWriter()
     w.SetInputConnection(src.GetOutputPort())
     getattr(w, "SetDataModeTo" + mode.capitalize())()
     w.SetEncodeAppendedData(encode)
@@ -115,7 +122,7 @@ def xml(name, src, mode="appended", encode=False, comp="zlib", header="UInt32", 
     w.SetNumberOfPieces(pieces)
     write(w, name)
 
-def legacy(name, src, binary, writer=vtk.vtkStructuredPointsWriter):
+def legacy(name, src, binary, writer=vtkStructuredPointsWriter):
     w = writer()
     w.SetInputConnection(src.GetOutputPort())
     if binary:
@@ -148,13 +155,13 @@ for kind in ("vel", "none", "strings"):
     legacy(kind + ".vtk", Ramp(arrays=kind), False)
 legacy("legacy_ascii.vtk", main, False)
 legacy("legacy_binary.vtk", main, True)
-legacy("dataset_binary.vtk", main, True, vtk.vtkDataSetWriter)
+legacy("dataset_binary.vtk", main, True, vtkDataSetWriter)
 legacy("flat.vtk", flat, True)
-sphere = vtk.vtkSphereSource()
-w = vtk.vtkXMLPolyDataWriter()
+sphere = vtkSphereSource()
+w = vtkXMLPolyDataWriter()
 w.SetInputConnection(sphere.GetOutputPort())
 write(w, "poly.vti")
-w = vtk.vtkPolyDataWriter()
+w = vtkPolyDataWriter()
 w.SetInputConnection(sphere.GetOutputPort())
 write(w, "poly.vtk")
 )PY";
@@ -173,7 +180,8 @@ class VtkFiles {
  private:
   VtkFiles() {
     writeText(dir_.file("writer.py"), kWriter);
-    // Debian's interpreter has python3-vtk9; one earlier on PATH (pyenv, conda) may not.
+    // Debian's interpreter has the VTK Python (python3-vtk9 or python3-paraview); one earlier on
+    // PATH (pyenv, conda) may not.
     const std::string python =
         std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     const std::string command = python + " " + dir_.file("writer.py") + " " + dir_.file("") +
@@ -189,8 +197,8 @@ class VtkFiles {
   const VtkFiles& f = VtkFiles::get();
   if (f.ok) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure()
-         << "VTK's Python writers could not write the test files (Debian: apt-get install "
-            "python3-vtk9 python3-numpy): "
+         << "VTK's Python writers could not write the test files (Debian: python3-numpy and "
+            "python3-vtk9 or python3-paraview; scripts/deps --test installs them): "
          << f.log;
 }
 std::string vtkFile(const std::string& name) {
