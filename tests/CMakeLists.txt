@@ -49,3 +49,6 @@ if(BRICKRAY_MPI)
   endforeach()
 endif()
 
+# The set-up scripts (scripts/, .ci/run) on a copy with stubbed apt-get and cmake.
+add_test(NAME setup.scripts
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/setup_scripts.sh ${CMAKE_SOURCE_DIR})
