@@ -43,11 +43,6 @@ std::optional<ScalarType> parseBovFormat(const std::string& word) {
   return it->second;
 }
 
-// At most `n` characters of a header line, for quoting it in a message.
-std::string excerpt(const std::string& s, size_t n = 40) {
-  return s.size() <= n ? s : s.substr(0, n) + "...";
-}
-
 class BovHeader {
  public:
   explicit BovHeader(const std::string& path) : path_(path) {

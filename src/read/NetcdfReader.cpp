@@ -16,7 +16,6 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <sstream>
 #include <type_traits>
 #include <vector>
 
@@ -37,13 +36,6 @@ std::mutex& netcdfMutex() {
 }
 
 constexpr const char* kTypeList = "byte, ubyte, short, ushort, int, uint, float or double";
-
-std::string numberText(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
 
 std::string ncTypeName(nc_type t) {
   static const char* names[] = {"",      "byte",   "char", "short", "int",    "float", "double",

@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
-#include <sstream>
 
 #include "core/Error.h"
 #include "read/ByteFile.h"
@@ -117,12 +116,6 @@ Vec3 niftiOrigin(const nifti_1_header& h) {
       std::isfinite(h.qoffset_x) && std::isfinite(h.qoffset_y) && std::isfinite(h.qoffset_z))
     return {h.qoffset_x, h.qoffset_y, h.qoffset_z};
   return {0, 0, 0};
-}
-
-std::string numberText(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 // Seconds per unit of pixdim[4], from the time bits of xyzt_units (1 when unspecified).

@@ -15,7 +15,6 @@
 #include <memory>
 #include <optional>
 #include <set>
-#include <sstream>
 
 #include "core/Error.h"
 #include "read/ByteFile.h"
@@ -31,22 +30,6 @@ constexpr int64_t kMaxHeaderBytes = int64_t(64) << 20;  // a header with its LIS
 constexpr size_t kMaxLineBytes = size_t(1) << 20;
 constexpr int64_t kMaxDataFiles = int64_t(1) << 20;
 const double kNaN = std::nan("");
-
-std::string lowerCase(std::string_view s) {
-  std::string r(s);
-  for (char& c : r) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return r;
-}
-
-std::string numberText(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-std::string excerpt(const std::string& s) {
-  return s.size() <= 40 ? s : s.substr(0, 40) + "...";
-}
 
 // Lines of a file from a byte offset, with the offset after each, so that attached data starts
 // exactly after the header's empty line. "\r\n" ends a line as "\n" does.

@@ -13,6 +13,12 @@ namespace br {
 
 std::string trim(std::string_view s);
 std::string upperCase(std::string_view s);
+std::string lowerCase(std::string_view s);
+// At most `n` characters of a header line, then "...", for quoting it in a one-line message.
+std::string excerpt(std::string_view s, size_t n = 40);
+// A number as a message shows it: up to 10 significant digits, so that two neighbouring
+// coordinates that differ are shown different.
+std::string numberText(double v);
 // Text from a file as it may appear in a one-line message: bytes outside printable ASCII become
 // \xNN, so that a binary file given as a header (or a stray control character) cannot cut the
 // message at a NUL, break it over lines or drive the terminal.

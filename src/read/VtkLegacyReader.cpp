@@ -41,12 +41,6 @@ std::optional<int64_t> skippedTypeSize(const std::string& lower) {
   return std::nullopt;
 }
 
-std::string lowerCase(std::string s) {
-  for (char& c : s)
-    if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a');
-  return s;
-}
-
 // VTK's DecodeString: names are written with %XX for spaces and other special bytes.
 std::string decodeName(const std::string& s) {
   std::string r;
