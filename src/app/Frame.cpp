@@ -53,6 +53,7 @@ Scene loadScene(const SceneOptions& o, Communicator& comm) {
 Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
   Scene s;
   s.input = o.input;
+  s.format = src.formatName();
   s.info = src.info();
   for (int a = 0; a < 3; ++a) {
     s.info.origin[a] *= o.axisScales[a];
@@ -94,7 +95,7 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
     s.readBytes = double(bytes);
     ReadProgress progress(o.input, bytes,
                           o.showProgress && comm.rank() == 0 && ReadProgress::stderrIsTerminal());
-    src.readBoxes(reads, IoContext{&comm, o.io, progress.counter()});
+    src.readBoxes(reads, IoContext{&comm, o.io, progress.counter(), &s.io});
   });
   s.readSeconds = since(tRead);
   double range[2] = {1e300, 1e300};  // {min, -max} so one allreduceMin serves both

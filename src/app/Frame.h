@@ -44,6 +44,8 @@ struct Scene {
   double readBytes = 0;    // this rank's bytes of values read (its bricks + ghosts)
   double readBytesMax = 0, readBytesTotal = 0;  // over ranks (loadScene with options)
   double readPeakRssMax = 0;                    // peak RSS right after the read, the largest rank's
+  std::string format;                           // the reader's formatName()
+  IoMethod io = IoMethod::PerRank;              // how the read ran (the stats' io)
   int rank = 0, ranks = 1;
 };
 

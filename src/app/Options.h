@@ -21,7 +21,8 @@ struct Options {
   std::string background = "0,0,0";
   std::array<float, 3> backgroundRgb{0, 0, 0};
   int threads = 0;  // 0: every core
-  std::string compositor = "auto", rendererName = "brickray", simd = "native", io = "collective";
+  std::string compositor = "auto", rendererName = "brickray", simd = "native";
+  std::string io;  // --io as given; empty: not given, which reads collectively
   std::string stats;
   int frames = 36;
   bool force = false;

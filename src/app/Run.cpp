@@ -59,7 +59,7 @@ RunStats baseStats(const Options& o, const Scene& s) {
   r.compositor = "local";  // one rank: bricks composited in shared memory only
   r.simd = o.render.simd == SimdMode::Scalar ? "scalar" : std::string(simdTargetName());
   r.readSeconds = s.readSeconds;
-  r.io = o.io;
+  r.io = ioMethodName(s.io);
   r.readBytesMax = s.readBytesMax, r.readBytesTotal = s.readBytesTotal;
   r.readPeakRssMax = s.readPeakRssMax;
   return r;
@@ -80,7 +80,7 @@ void validate(Options& o) {
   o.render.simd = o.simd == "scalar" ? SimdMode::Scalar : SimdMode::Native;
   oneOf(std::string("--compositor"), o.compositor,
         {"auto", "direct-send", "binary-swap", "radix-k", "tree", "reduce"});
-  oneOf(std::string("--io"), o.io, {"collective", "independent"});
+  if (!o.io.empty()) oneOf(std::string("--io"), o.io, {"collective", "independent"});
   o.scene.io = o.io == "independent" ? IoMode::Independent : IoMode::Collective;
   if (o.rendererName != "brickray")
     throw UsageError("--renderer " + o.rendererName +
@@ -118,6 +118,23 @@ View3D initialView(const Options& o, const Scene& s) {
 
 namespace {
 
+// One line when the read did not run as --io asked. Only an --io the user gave is compared: the
+// default applies where it can, and a reader that has no parallel path is not worth a warning
+// on every run (the stats' io says what ran either way).
+void noteIoMethod(const Options& o, const Scene& s, Communicator& comm) {
+  const std::string used = ioMethodName(s.io);
+  if (o.io.empty() || o.quiet || comm.rank() != 0 || used == o.io) return;
+  std::string why;
+  if (s.io != IoMethod::PerRank)
+    why = "the " + s.format + " reader's library read " + used;
+  else if (comm.size() == 1)
+    why = "one rank reads its bricks on its own";
+  else
+    why = "the " + s.format + " reader has no parallel read, so each rank read its own bricks";
+  std::cerr << "brickray: note: --io " << o.io << " did not apply: " << why << " (io: " << used
+            << ").\n";
+}
+
 // What one rank needs for frames: its bricks and, when there are several ranks, a compositor.
 struct Session {
   Session(Options& o, Communicator& c)
@@ -139,6 +156,7 @@ struct Session {
       std::cerr << "brickray: note: --bricks-per-rank " << o.scene.bricksPerRank << " asked, "
                 << scene.decomposition.bricks.size() / size_t(c.size())
                 << " ran, so that every brick's values fit 32-bit offsets.\n";
+    noteIoMethod(o, scene, c);
   }
   RankThreads threads;
   Communicator& comm;

@@ -19,7 +19,7 @@ struct RunStats {
   int threadsPerRank = 1, bricks = 1, bricksPerRank = 1;
   double firstFrame = 0, meanFrame = 0, medianFrame = 0, fps = 0;
   double samplesPerFrame = 0, samplesPerSecond = 0, readSeconds = 0;
-  std::string io = "collective";  // --io
+  std::string io = "per-rank";  // how the read ran: collective, independent or per-rank
   double readBytesMax = 0, readBytesTotal = 0, readPeakRssMax = 0;
   double metadata = 0, overhead = 0, render = 0, composite = 0, other = 0;  // means over frames
   double compositeBytesSentMax = 0, compositeBytesSentTotal = 0;

@@ -398,6 +398,8 @@ class Hdf5Source final : public VolumeSource {
       H5Pset_dxpl_mpio(
           dxpl.get(), io.mode == IoMode::Collective ? H5FD_MPIO_COLLECTIVE : H5FD_MPIO_INDEPENDENT);
       const int64_t rounds = status[0] == 0 ? int64_t(status[1]) : 0;
+      // What ran: HDF5 may break a collective request into independent I/O (it reports which).
+      IoMethod used = ioMethodOf(io.mode);
       for (int64_t r = 0; r < rounds; ++r) {
         const bool mine = r < int64_t(pieces.size());
         const hsize_t count = mine ? hsize_t(pieces[r].box.count()) : 1;
@@ -407,6 +409,10 @@ class Hdf5Source final : public VolumeSource {
         char unused = 0;
         void* dst = mine ? pieces[r].dst : &unused;
         ok = H5Dread(dset.get(), native_, mspace.get(), fspace.get(), dxpl.get(), dst) >= 0 && ok;
+        H5D_mpio_actual_io_mode_t actual = H5D_MPIO_NO_COLLECTIVE;
+        if (ok && H5Pget_mpio_actual_io_mode(dxpl.get(), &actual) >= 0 &&
+            actual == H5D_MPIO_NO_COLLECTIVE)
+          used = IoMethod::Independent;
         if (!ok && mine) note(readFailure(pieces[r].box));
         if (!ok && !mine)
           note("The HDF5 file '" + printableText(path_) +
@@ -414,6 +420,7 @@ class Hdf5Source final : public VolumeSource {
                hdf5Detail() + ").");
         if (mine) io.addProgress(pieces[r].box.count() * valueSize);
       }
+      io.record(used);
     }  // dxpl, fspace, dset, then the file close (collective) on every rank that opened it
     if (outside)
       throw InternalError("readBoxes was given a box outside the volume of " + path_ + ".");

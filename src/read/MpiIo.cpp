@@ -52,6 +52,7 @@ std::string mpiMessage(int code) {
 void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
                     const std::vector<BoxRead>& reads, const IoContext& io) {
   BR_CHECK(canUseMpiIo(io));
+  io.record(ioMethodOf(io.mode));
   const MPI_Comm comm = *static_cast<const MPI_Comm*>(io.comm->mpiComm());
   for (const BoxRead& r : reads) checkBoxInside(r.box, layout.dims, path);
   if (layout.dims.x > INT_MAX || layout.dims.y > INT_MAX || layout.dims.z > INT_MAX)

@@ -4,6 +4,22 @@
 
 namespace br {
 
+const char* ioMethodName(IoMethod m) {
+  switch (m) {
+    case IoMethod::Collective:
+      return "collective";
+    case IoMethod::Independent:
+      return "independent";
+    case IoMethod::PerRank:
+      break;
+  }
+  return "per-rank";
+}
+
+IoMethod ioMethodOf(IoMode m) {
+  return m == IoMode::Collective ? IoMethod::Collective : IoMethod::Independent;
+}
+
 std::vector<BoxRead> cutIntoSlabs(const std::vector<BoxRead>& reads, int64_t valueSize,
                                   int64_t maxBytes) {
   std::vector<BoxRead> slabs;
@@ -26,6 +42,7 @@ std::vector<BoxRead> cutIntoSlabs(const std::vector<BoxRead>& reads, int64_t val
 void VolumeSource::readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) {
   // Slabs of about 64 MiB: large enough that a gzip stream or a file system sees long runs.
   const int64_t valueSize = int64_t(scalarSize(info().type));
+  io.record(IoMethod::PerRank);
   for (const BoxRead& slab : cutIntoSlabs(reads, valueSize, int64_t(64) << 20)) {
     read(slab.box, slab.dst);
     io.addProgress(slab.box.count() * valueSize);

@@ -17,6 +17,15 @@ namespace br {
 // each rank reads its own boxes with no coordination.
 enum class IoMode { Collective, Independent };
 
+// How a read actually ran, which the stats report: the two --io modes where the reader read
+// with MPI-IO or its library's parallel transfer, or PerRank where each rank read its own boxes
+// with plain reads (one process, a build without MPI, or a reader that has no parallel path:
+// gzip streams, NetCDF, NIfTI, VTK, BOV bricklets, builtin volumes).
+enum class IoMethod { Collective, Independent, PerRank };
+// "collective", "independent", "per-rank".
+const char* ioMethodName(IoMethod m);
+IoMethod ioMethodOf(IoMode m);
+
 // The job a read belongs to: readBoxes() is collective over `comm` when it has several ranks.
 struct IoContext {
   Communicator* comm = nullptr;  // null: one process
@@ -24,8 +33,14 @@ struct IoContext {
   // When set, readers add the bytes of values they have delivered as they go (at least once per
   // box, more often for large boxes), for the progress line on a terminal.
   std::atomic<int64_t>* progressBytes = nullptr;
+  // When set, readBoxes() writes how it read (the same on every rank: the choice depends only on
+  // the source and the communicator).
+  IoMethod* used = nullptr;
   void addProgress(int64_t bytes) const {
     if (progressBytes) progressBytes->fetch_add(bytes, std::memory_order_relaxed);
+  }
+  void record(IoMethod m) const {
+    if (used) *used = m;
   }
 };
 
@@ -52,7 +67,8 @@ class VolumeSource {
   // calls it once, each with its own (possibly empty) list. A failure on any rank is reported
   // only after every rank has finished the collective calls, so that no rank waits forever; the
   // ranks that failed throw InputError (callers reach one verdict with agree()). The default
-  // reads each box with read() in z-slabs (so that progress moves), which needs no coordination.
+  // reads each box with read() in z-slabs (so that progress moves), which needs no coordination
+  // (IoMethod::PerRank). Every override records through io.record() how it read.
   virtual void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io);
 
   // Short name of the format the values come from ("raw", "bov", "nifti-1 (gzip)", "builtin
