@@ -20,7 +20,8 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path, const OpenOptio
 
 // NRRD .nrrd (attached header) and .nhdr (detached) files (NrrdReader.cpp).
 std::unique_ptr<VolumeSource> openNrrd(const std::string& path, const OpenOptions& options);
-// VTK image data: XML .vti and legacy .vtk STRUCTURED_POINTS (VtkReader.cpp).
+// VTK image data: XML .vti (VtkXmlReader.cpp) and legacy .vtk STRUCTURED_POINTS
+// (VtkLegacyReader.cpp).
 std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions& options);
 std::unique_ptr<VolumeSource> openVtkLegacy(const std::string& path, const OpenOptions& options);
 // HDF5 file.h5[:/group/dataset] (Hdf5Reader.cpp).
