@@ -148,30 +148,42 @@ class NiftiSource final : public VolumeSource {
   std::vector<double> time_;
 };
 
-}  // namespace
+// Refusals name the file: one sentence, as InputError.
+[[noreturn]] void refuse(const std::string& path, const std::string& why) {
+  throw InputError("The NIfTI file '" + path + "' cannot be used: " + why + ".");
+}
 
-std::unique_ptr<VolumeSource> openNifti(const std::string& path, const OpenOptions& options) {
-  auto fail = [&](const std::string& why) -> std::unique_ptr<VolumeSource> {
-    throw InputError("The NIfTI file '" + path + "' cannot be used: " + why + ".");
-  };
+// The file, through zlib when it starts with the gzip signature.
+struct NiftiFile {
+  std::unique_ptr<ByteFile> file;
+  bool gzip = false;
+  int64_t plainSize = 0;  // bytes on disk (compressed when gzip)
+};
+
+NiftiFile openNiftiFile(const std::string& path) {
   auto plain = std::make_unique<PlainFile>(path);
   unsigned char magic[2] = {0, 0};
-  const bool gzip = plain->readUpTo(0, magic, 2) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
-  const int64_t plainSize = plain->size();
-  std::unique_ptr<ByteFile> file;
-  if (gzip)
-    file = std::make_unique<GzipFile>(path);
+  NiftiFile f;
+  f.gzip = plain->readUpTo(0, magic, 2) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+  f.plainSize = plain->size();
+  if (f.gzip)
+    f.file = std::make_unique<GzipFile>(path);
   else
-    file = std::move(plain);
+    f.file = std::move(plain);
+  return f;
+}
 
+// The 348-byte header in host byte order; `swap` says whether the file's is the other one.
+nifti_1_header readNiftiHeader(const std::string& path, const NiftiFile& f, bool& swap) {
   nifti_1_header h;
   std::memset(&h, 0, sizeof h);
-  const int64_t got = file->readUpTo(0, &h, sizeof h);
+  const int64_t got = f.file->readUpTo(0, &h, sizeof h);
   if (got < int64_t(sizeof h))
-    return fail("it has " + std::to_string(got) + " bytes" + (gzip ? " after decompression" : "") +
-                ", fewer than the 348 of a NIfTI-1 header");
+    refuse(path, "it has " + std::to_string(got) + " bytes" +
+                     (f.gzip ? " after decompression" : "") +
+                     ", fewer than the 348 of a NIfTI-1 header");
   // sizeof_hdr is 348 in the writer's byte order: it tells the byte order of the whole file.
-  bool swap = false;
+  swap = false;
   if (h.sizeof_hdr != 348) {
     int32_t s = h.sizeof_hdr;
     swapField(s);
@@ -179,47 +191,41 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path, const OpenOptio
       swap = true;
       swapHeader(h);
     } else if (h.sizeof_hdr == 540 || s == 540) {
-      return fail("it is a NIfTI-2 file, and brickray reads NIfTI-1 only");
+      refuse(path, "it is a NIfTI-2 file, and brickray reads NIfTI-1 only");
     } else {
-      return fail("its sizeof_hdr is " + std::to_string(h.sizeof_hdr) +
-                  ", not 348, so it is not a NIfTI-1 file");
+      refuse(path, "its sizeof_hdr is " + std::to_string(h.sizeof_hdr) +
+                       ", not 348, so it is not a NIfTI-1 file");
     }
   }
   if (std::memcmp(h.magic, "ni1", 4) == 0)
-    return fail(
-        "it is the header of a .hdr/.img pair (magic \"ni1\"); convert it to one .nii file");
-  if (std::memcmp(h.magic, "n+1", 4) != 0) return fail("its magic is not \"n+1\"");
+    refuse(path,
+           "it is the header of a .hdr/.img pair (magic \"ni1\"); convert it to one .nii file");
+  if (std::memcmp(h.magic, "n+1", 4) != 0) refuse(path, "its magic is not \"n+1\"");
+  return h;
+}
 
+// The grid and values the header describes: dims, time steps, type, spacing, origin, scaling.
+VolumeInfo describeNifti(const std::string& path, const nifti_1_header& h) {
   const int rank = h.dim[0];
   if (rank != 3 && rank != 4)
-    return fail("it has " + std::to_string(rank) +
-                " dimensions (dim[0]), but brickray reads 3-D and 4-D volumes");
+    refuse(path, "it has " + std::to_string(rank) +
+                     " dimensions (dim[0]), but brickray reads 3-D and 4-D volumes");
   for (int a = 1; a <= rank; ++a)
     if (h.dim[a] < 1)
-      return fail("dim[" + std::to_string(a) + "] is " + std::to_string(h.dim[a]) +
-                  ", but every dimension must be at least 1");
-
+      refuse(path, "dim[" + std::to_string(a) + "] is " + std::to_string(h.dim[a]) +
+                       ", but every dimension must be at least 1");
   VolumeInfo info;
   info.dims = {h.dim[1], h.dim[2], h.dim[3]};
   info.timeSteps = rank == 4 ? h.dim[4] : 1;
   auto type = niftiType(h.datatype);
   if (!type)
-    return fail("its datatype " + std::to_string(h.datatype) + " (" + niftiTypeName(h.datatype) +
-                ") is not one brickray reads (uint8, int8, uint16, int16, uint32, int32, "
-                "float32, float64)");
+    refuse(path, "its datatype " + std::to_string(h.datatype) + " (" + niftiTypeName(h.datatype) +
+                     ") is not one brickray reads (uint8, int8, uint16, int16, uint32, int32, "
+                     "float32, float64)");
   info.type = *type;
   if (h.bitpix != int(8 * scalarSize(*type)))
-    return fail("its bitpix is " + std::to_string(h.bitpix) + ", but datatype " +
-                scalarName(*type) + " has " + std::to_string(8 * scalarSize(*type)) + " bits");
-  if (!std::isfinite(h.vox_offset) || h.vox_offset < 348)
-    return fail("its vox_offset " + numberText(h.vox_offset) + " lies inside the 348-byte header");
-  // Refused before the conversion below, which is undefined for values past INT64_MAX; 2^62
-  // also leaves room to add the data's byte count without overflow checks wrapping.
-  if (h.vox_offset >= 0x1p62f)
-    return fail("its vox_offset " + numberText(h.vox_offset) +
-                " is too large for a 64-bit byte offset");
-  // The data starts at (int)vox_offset, as the NIfTI-1 standard says.
-  const int64_t voxOffset = int64_t(h.vox_offset);
+    refuse(path, "its bitpix is " + std::to_string(h.bitpix) + ", but datatype " +
+                     scalarName(*type) + " has " + std::to_string(8 * scalarSize(*type)) + " bits");
   for (int a = 0; a < 3; ++a) {
     // Zero or missing pixdim means "not recorded": unit spacing, as most tools assume.
     const double d = std::fabs(double(h.pixdim[a + 1]));
@@ -232,27 +238,61 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path, const OpenOptio
     info.valueScale = h.scl_slope;
     info.valueOffset = std::isfinite(h.scl_inter) ? h.scl_inter : 0.0;
   }
+  return info;
+}
 
-  const auto stepBytes = checkedBytes(info.dims, int64_t(scalarSize(*type)));
+// Where the values start: (int)vox_offset, as the NIfTI-1 standard says.
+int64_t voxOffset(const std::string& path, const nifti_1_header& h) {
+  if (!std::isfinite(h.vox_offset) || h.vox_offset < 348)
+    refuse(path, "its vox_offset " + numberText(h.vox_offset) + " lies inside the 348-byte header");
+  // Refused before the conversion, which is undefined for values past INT64_MAX; 2^62 also
+  // leaves room to add the data's byte count without overflow checks wrapping.
+  if (h.vox_offset >= 0x1p62f)
+    refuse(path,
+           "its vox_offset " + numberText(h.vox_offset) + " is too large for a 64-bit byte offset");
+  return int64_t(h.vox_offset);
+}
+
+// Checks that the file holds every time step's values; returns the bytes of one step.
+int64_t checkDataSize(const std::string& path, const NiftiFile& f, const VolumeInfo& info,
+                      int64_t offset) {
+  const auto stepBytes = checkedBytes(info.dims, int64_t(scalarSize(info.type)));
   const auto allBytes = stepBytes ? checkedMul(*stepBytes, info.timeSteps) : std::nullopt;
-  if (!allBytes || *allBytes > INT64_MAX - voxOffset)
-    return fail("its dimensions are too large for a 64-bit byte count");
+  if (!allBytes || *allBytes > INT64_MAX - offset)
+    refuse(path, "its dimensions are too large for a 64-bit byte count");
   // A gzip stream's length is only known once decompressed: a short one fails when read.
-  if (!gzip && plainSize < voxOffset + *allBytes)
-    return fail("it has " + std::to_string(plainSize) + " bytes, but vox_offset " +
-                std::to_string(voxOffset) + " plus " + dimsText(info.dims) + "x" +
-                std::to_string(info.timeSteps) + " " + scalarName(*type) + " values need " +
-                std::to_string(voxOffset + *allBytes));
+  if (!f.gzip && f.plainSize < offset + *allBytes)
+    refuse(path, "it has " + std::to_string(f.plainSize) + " bytes, but vox_offset " +
+                     std::to_string(offset) + " plus " + dimsText(info.dims) + "x" +
+                     std::to_string(info.timeSteps) + " " + scalarName(info.type) +
+                     " values need " + std::to_string(offset + *allBytes));
+  return *stepBytes;
+}
 
+// Time of each step, step * pixdim[4] in seconds, when the header records a step.
+std::vector<double> niftiTimes(const nifti_1_header& h, int steps) {
+  std::vector<double> time;
+  if (h.dim[0] == 4 && std::isfinite(h.pixdim[4]) && h.pixdim[4] > 0)
+    for (int t = 0; t < steps; ++t)
+      time.push_back(t * double(h.pixdim[4]) * secondsPerTimeUnit(h.xyzt_units));
+  return time;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openNifti(const std::string& path, const OpenOptions& options) {
+  NiftiFile f = openNiftiFile(path);
+  bool swap = false;
+  const nifti_1_header h = readNiftiHeader(path, f, swap);
+  VolumeInfo info = describeNifti(path, h);
+  const int64_t offset = voxOffset(path, h);
+  const int64_t stepBytes = checkDataSize(path, f, info, offset);
   checkOptions(info, options, path);  // the time step decides where the values are
   info.timeStep = options.timeStep;
-  std::vector<double> time;
-  if (rank == 4 && std::isfinite(h.pixdim[4]) && h.pixdim[4] > 0)
-    for (int t = 0; t < info.timeSteps; ++t)
-      time.push_back(t * double(h.pixdim[4]) * secondsPerTimeUnit(h.xyzt_units));
-  ArrayLayout layout{voxOffset + int64_t(info.timeStep) * *stepBytes, info.dims, scalarSize(*type),
-                     swap};
-  return std::make_unique<NiftiSource>(std::move(file), gzip, info, layout, std::move(time));
+  const ArrayLayout layout{offset + int64_t(info.timeStep) * stepBytes, info.dims,
+                           scalarSize(info.type), swap};
+  return std::make_unique<NiftiSource>(std::move(f.file), f.gzip, info, layout,
+                                       niftiTimes(h, info.timeSteps));
 }
 
 }  // namespace br
