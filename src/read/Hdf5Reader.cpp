@@ -551,97 +551,121 @@ VolumeInfo gridFromAttributes(const Attributes& a) {
   return info;
 }
 
+[[noreturn]] void refuse(const std::string& path, const std::string& why) {
+  throw InputError("The HDF5 file '" + printableText(path) + "' cannot be used: " + why + ".");
+}
+
+// The file opened read-only, after telling a missing file, a non-HDF5 file and a damaged one
+// apart.
+Id openHdf5File(const std::string& path) {
+  { PlainFile exists(path); }  // a clear message for a missing file or a folder
+  const htri_t isHdf5 = H5Fis_hdf5(path.c_str());
+  if (isHdf5 == 0) refuse(path, "it is not an HDF5 file (it has no HDF5 signature)");
+  Id fapl = fileAccess();
+  Id file(isHdf5 > 0 ? H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()) : -1, H5Fclose);
+  if (!file)
+    refuse(path, "HDF5 cannot open it (" + hdf5Detail() +
+                     "), so it is damaged, cut short or written by a newer HDF5");
+  return file;
+}
+
+// The datasets of a file, and those brickray can read (in name order).
+struct Catalogue {
+  std::vector<Listed> listed;
+  std::vector<std::string> suitable;
+  std::string available() const {
+    return suitable.empty() ? std::string("it has no 3-D or 4-D numeric dataset")
+                            : "its datasets brickray can read are " + nameList(suitable);
+  }
+};
+
+// The dataset the input or --var names, else the first one brickray can read.
+std::string chooseDataset(const std::string& path, const std::string& input,
+                          const std::string& named, const std::string& var, const Catalogue& c) {
+  if (!named.empty() && !var.empty() && named != var)
+    throw UsageError("'" + printableText(input) + "' names the dataset '" + printableText(named) +
+                     "' and --var names '" + printableText(var) + "': give the dataset once.");
+  if (!named.empty() || !var.empty()) return !named.empty() ? named : var;
+  if (c.suitable.empty()) {
+    std::vector<std::string> why;
+    for (const Listed& l : c.listed) why.push_back(l.path + " " + l.why);
+    refuse(path, c.listed.empty()
+                     ? "it holds no datasets"
+                     : "it has no dataset brickray can read (" + nameList(why, "; ") + ")");
+  }
+  return c.suitable.front();  // info.variable says which
+}
+
+// Walks the dataset's path so that a missing group and a missing dataset are told apart.
+void checkDatasetPath(hid_t file, const std::string& path, const std::string& dataset,
+                      const Catalogue& c) {
+  for (size_t at = 1; at <= dataset.size();) {
+    size_t end = dataset.find('/', at);
+    if (end == std::string::npos) end = dataset.size();
+    const bool last = end == dataset.size();
+    const std::string sofar = dataset.substr(0, end);
+    at = end + 1;
+    if (sofar.back() == '/' && !last) continue;  // "//" in a path
+    if (H5Lexists(file, sofar.c_str(), H5P_DEFAULT) <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      refuse(path, "it has no " + std::string(last ? "dataset" : "group") + " '" +
+                       printableText(sofar) + "'; " + c.available());
+    }
+    Id obj(H5Oopen(file, sofar.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!obj)
+      refuse(path, "'" + printableText(sofar) + "' cannot be opened (" + hdf5Detail() + ")");
+    const H5I_type_t type = H5Iget_type(obj.get());
+    if (!last && type != H5I_GROUP)
+      refuse(path, "'" + printableText(sofar) + "' is a dataset, not a group; " + c.available());
+    if (last && type != H5I_DATASET)
+      refuse(path, "'" + printableText(sofar) + "' is " +
+                       (type == H5I_GROUP ? "a group" : "a datatype") + ", not a dataset; " +
+                       c.available());
+  }
+}
+
+// The grid: the dataset's (t,) z, y, x shape and type, placed by its attributes.
+VolumeInfo describeDataset(hid_t dset, const std::string& path, const std::string& dataset,
+                           const DatasetShape& shape) {
+  VolumeInfo info = gridFromAttributes(Attributes(dset, path, dataset));
+  const int t = shape.dims.size() == 4 ? 1 : 0;
+  info.dims = {int64_t(shape.dims[t + 2]), int64_t(shape.dims[t + 1]), int64_t(shape.dims[t])};
+  info.type = *shape.value.type;
+  info.timeSteps = t ? int(shape.dims[0]) : 1;
+  info.variable = dataset;
+  if (!checkedBytes(info.dims, int64_t(scalarSize(info.type))))
+    refuse(path,
+           "its dataset '" + printableText(dataset) + "' is too large for a 64-bit byte count");
+  return info;
+}
+
 }  // namespace
 
 std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptions& options) {
   quietHdf5();
   auto [path, named] = splitInput(input);
-  named = absolute(named);
-  const std::string var = absolute(options.variable);
-  auto fail = [&](const std::string& why) -> std::unique_ptr<VolumeSource> {
-    throw InputError("The HDF5 file '" + printableText(path) + "' cannot be used: " + why + ".");
-  };
-  { PlainFile exists(path); }  // a clear message for a missing file or a folder
-  const htri_t isHdf5 = H5Fis_hdf5(path.c_str());
-  if (isHdf5 == 0) return fail("it is not an HDF5 file (it has no HDF5 signature)");
-  Id fapl = fileAccess();
-  Id file(isHdf5 > 0 ? H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()) : -1, H5Fclose);
-  if (!file)
-    return fail("HDF5 cannot open it (" + hdf5Detail() +
-                "), so it is damaged, cut short or written by a newer HDF5");
-
-  const std::vector<Listed> listed = listDatasets(file.get());
-  std::vector<std::string> suitable;
-  for (const Listed& l : listed)
-    if (l.why.empty()) suitable.push_back(l.path);
-  auto available = [&] {
-    return suitable.empty() ? std::string("it has no 3-D or 4-D numeric dataset")
-                            : "its datasets brickray can read are " + nameList(suitable);
-  };
-
-  if (!named.empty() && !var.empty() && named != var)
-    throw UsageError("'" + printableText(input) + "' names the dataset '" + printableText(named) +
-                     "' and --var names '" + printableText(var) + "': give the dataset once.");
-  std::string dataset = !named.empty() ? named : var;
-  if (dataset.empty()) {
-    if (suitable.empty()) {
-      std::vector<std::string> why;
-      for (const Listed& l : listed) why.push_back(l.path + " " + l.why);
-      return fail(listed.empty()
-                      ? "it holds no datasets"
-                      : "it has no dataset brickray can read (" + nameList(why, "; ") + ")");
-    }
-    dataset = suitable.front();  // the first in name order; info.variable says which
-  }
-
-  // Walk the path so that a missing group and a missing dataset are told apart.
-  std::string sofar;
-  for (size_t at = 1; at <= dataset.size();) {
-    size_t end = dataset.find('/', at);
-    if (end == std::string::npos) end = dataset.size();
-    const bool last = end == dataset.size();
-    sofar = dataset.substr(0, end);
-    at = end + 1;
-    if (sofar.back() == '/' && !last) continue;  // "//" in a path
-    if (H5Lexists(file.get(), sofar.c_str(), H5P_DEFAULT) <= 0) {
-      H5Eclear2(H5E_DEFAULT);
-      return fail("it has no " + std::string(last ? "dataset" : "group") + " '" +
-                  printableText(sofar) + "'; " + available());
-    }
-    Id obj(H5Oopen(file.get(), sofar.c_str(), H5P_DEFAULT), H5Oclose);
-    if (!obj) return fail("'" + printableText(sofar) + "' cannot be opened (" + hdf5Detail() + ")");
-    const H5I_type_t type = H5Iget_type(obj.get());
-    if (!last && type != H5I_GROUP)
-      return fail("'" + printableText(sofar) + "' is a dataset, not a group; " + available());
-    if (last && type != H5I_DATASET)
-      return fail("'" + printableText(sofar) + "' is " +
-                  (type == H5I_GROUP ? "a group" : "a datatype") + ", not a dataset; " +
-                  available());
-  }
+  Id file = openHdf5File(path);
+  Catalogue c;
+  c.listed = listDatasets(file.get());
+  for (const Listed& l : c.listed)
+    if (l.why.empty()) c.suitable.push_back(l.path);
+  const std::string dataset =
+      chooseDataset(path, input, absolute(named), absolute(options.variable), c);
+  checkDatasetPath(file.get(), path, dataset, c);
 
   Id dset(H5Dopen2(file.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose);
   if (!dset)
-    return fail("its dataset '" + printableText(dataset) + "' cannot be opened (" + hdf5Detail() +
-                ")");
+    refuse(path,
+           "its dataset '" + printableText(dataset) + "' cannot be opened (" + hdf5Detail() + ")");
   const DatasetShape shape = describe(dset.get());
   if (!shape.why.empty())
-    return fail("its dataset '" + printableText(dataset) + "' " + shape.why + shape.hint);
-
-  VolumeInfo info = gridFromAttributes(Attributes(dset.get(), path, dataset));
-  const int rank = int(shape.dims.size());
-  const int t = rank == 4 ? 1 : 0;
-  info.dims = {int64_t(shape.dims[t + 2]), int64_t(shape.dims[t + 1]), int64_t(shape.dims[t])};
-  info.type = *shape.value.type;
-  info.timeSteps = t ? int(shape.dims[0]) : 1;
-  info.variable = dataset;
-  info.variables = suitable;
-  if (!checkedBytes(info.dims, int64_t(scalarSize(info.type))))
-    return fail("its dataset '" + printableText(dataset) +
-                "' is too large for a 64-bit byte count");
+    refuse(path, "its dataset '" + printableText(dataset) + "' " + shape.why + shape.hint);
+  VolumeInfo info = describeDataset(dset.get(), path, dataset, shape);
+  info.variables = c.suitable;
   checkOptions(info, OpenOptions{"", options.timeStep}, input);
   info.timeStep = options.timeStep;
   return std::make_unique<Hdf5Source>(path, dataset, std::move(file), std::move(dset), info,
-                                      shape.value.native, rank, shape.layout);
+                                      shape.value.native, int(shape.dims.size()), shape.layout);
 }
 
 }  // namespace br
