@@ -1,10 +1,6 @@
 // HDF5 datasets, file.h5[:/group/dataset]: 3-D arrays in C order (z, y, x), so brickray's x is
-// the last and fastest dimension, or 4-D (t, z, y, x) time series. A box is read with one
-// H5Dread of a hyperslab (HDF5 touches only the chunks it needs and converts to native byte
-// order); with several MPI ranks all boxes are read through parallel HDF5 over MPI-IO. The grid
-// comes from the dataset's attributes (origin, spacing or element_size_um, centering,
-// scale_factor, add_offset), as docs/formats.md describes.
-#include <hdf5.h>
+// the last and fastest dimension, or 4-D (t, z, y, x) time series. This file finds and checks
+// the dataset; Hdf5Attributes.cpp places its grid and Hdf5Source.cpp reads its boxes.
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -17,77 +13,17 @@
 
 #include "core/Error.h"
 #include "read/ByteFile.h"
+#include "read/Hdf5Common.h"
 #include "read/Parse.h"
 #include "read/Readers.h"
-
-#if defined(BRICKRAY_HAVE_MPI) && defined(H5_HAVE_PARALLEL)
-#include <mpi.h>
-#define BRICKRAY_PARALLEL_HDF5 1
-#endif
 
 namespace br {
 
 namespace {
 
+using namespace hdf5;
+
 constexpr const char* kTypeList = "uint8, int8, uint16, int16, uint32, int32, float32 or float64";
-
-// Owns one HDF5 identifier and closes it with the matching H5?close.
-class Id {
- public:
-  Id() = default;
-  Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Id(Id&& o) noexcept : id_(std::exchange(o.id_, -1)), close_(o.close_) {}
-  Id& operator=(Id&& o) noexcept {
-    if (this != &o) {
-      reset();
-      id_ = std::exchange(o.id_, -1);
-      close_ = o.close_;
-    }
-    return *this;
-  }
-  ~Id() { reset(); }
-  void reset() {
-    if (id_ >= 0 && close_) close_(id_);
-    id_ = -1;
-  }
-  hid_t get() const { return id_; }
-  explicit operator bool() const { return id_ >= 0; }
-
- private:
-  hid_t id_ = -1;
-  herr_t (*close_)(hid_t) = nullptr;
-};
-
-// The message of the innermost entry of HDF5's error stack (where the error was detected), for
-// the end of our own sentence; the stack is cleared.
-std::string hdf5Detail() {
-  std::string detail;
-  H5Ewalk2(
-      H5E_DEFAULT, H5E_WALK_UPWARD,
-      [](unsigned n, const H5E_error2_t* e, void* data) -> herr_t {
-        if (n == 0 && e->desc) *static_cast<std::string*>(data) = e->desc;
-        return 0;
-      },
-      &detail);
-  H5Eclear2(H5E_DEFAULT);
-  detail = trim(printableText(detail));
-  while (!detail.empty() && detail.back() == '.') detail.pop_back();
-  return detail.empty() ? "HDF5 gives no reason" : "HDF5: " + detail;
-}
-
-// HDF5 prints its error stack to stderr by default; brickray reports one sentence instead.
-void quietHdf5() {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-}
-
-// File access without the lock failure on file systems that have no locks (read-only use).
-Id fileAccess() {
-  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-#if H5_VERSION_GE(1, 10, 7)
-  H5Pset_file_locking(fapl.get(), true, true);
-#endif
-  return fapl;
-}
 
 // The native memory type for a dataset's stored type, or the reason brickray cannot read it.
 struct ValueType {
@@ -237,7 +173,7 @@ std::vector<Listed> listDatasets(hid_t file) {
         Id obj(H5Oopen(group, name, H5P_DEFAULT), H5Oclose);
         if (obj && H5Iget_type(obj.get()) == H5I_DATASET)
           static_cast<std::vector<Listed>*>(data)->push_back(
-              {"/" + std::string(name), describe(obj.get()).why});
+              {std::string("/") + name, describe(obj.get()).why});
         return 0;
       },
       &all);
@@ -278,277 +214,6 @@ std::pair<std::string, std::string> splitInput(const std::string& input) {
 std::string absolute(std::string dataset) {
   while (dataset.size() > 1 && dataset.back() == '/') dataset.pop_back();
   return dataset.empty() || dataset[0] == '/' ? dataset : "/" + dataset;
-}
-
-class Hdf5Source final : public VolumeSource {
- public:
-  Hdf5Source(std::string path, std::string dataset, Id file, Id dset, const VolumeInfo& info,
-             hid_t native, int rank, std::string layout)
-      : path_(std::move(path)),
-        dataset_(std::move(dataset)),
-        file_(std::move(file)),
-        dset_(std::move(dset)),
-        info_(info),
-        native_(native),
-        rank_(rank),
-        layout_(std::move(layout)) {}
-  ~Hdf5Source() override {
-    dset_.reset();  // before the file, so that the file really closes
-    file_.reset();
-  }
-  const VolumeInfo& info() const override { return info_; }
-  std::string formatName() const override {
-    return layout_.empty() ? "hdf5" : "hdf5 (" + layout_ + ")";
-  }
-
-  void read(const Box3i& box, void* dst) override {
-    checkBoxInside(box, info_.dims, path_);
-    if (box.empty()) return;
-    quietHdf5();
-    if (!dset_) reopen();
-    Id fspace(H5Dget_space(dset_.get()), H5Sclose);
-    const hsize_t count = hsize_t(box.count());
-    Id mspace(H5Screate_simple(1, &count, nullptr), H5Sclose);
-    if (!fspace || !mspace || !select(fspace.get(), box) ||
-        H5Dread(dset_.get(), native_, mspace.get(), fspace.get(), H5P_DEFAULT, dst) < 0)
-      throw InputError(readFailure(box));
-  }
-
-  void readBoxes(const std::vector<BoxRead>& reads, const IoContext& io) override {
-#ifdef BRICKRAY_PARALLEL_HDF5
-    if (io.comm && io.comm->size() > 1 && io.comm->mpiComm()) {
-      readParallel(reads, io);
-      return;
-    }
-#endif
-    VolumeSource::readBoxes(reads, io);
-  }
-
- private:
-  // The box (and the time step) as a hyperslab of the file's (t,) z, y, x dimensions.
-  bool select(hid_t fspace, const Box3i& box) const {
-    hsize_t start[4], count[4];
-    const int t = rank_ == 4 ? 1 : 0;
-    if (t) start[0] = hsize_t(info_.timeStep), count[0] = 1;
-    for (int a = 0; a < 3; ++a) {
-      start[t + 2 - a] = hsize_t(box.lo[a]);
-      count[t + 2 - a] = hsize_t(box.hi[a] - box.lo[a]);
-    }
-    return H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr) >= 0;
-  }
-  std::string readFailure(const Box3i& box) const {
-    auto text = [](const Vec3i& v) {
-      return std::to_string(v.x) + "," + std::to_string(v.y) + "," + std::to_string(v.z);
-    };
-    return "The HDF5 file '" + printableText(path_) + "' cannot be read: dataset '" +
-           printableText(dataset_) + "' fails for the values from " + text(box.lo) + " to " +
-           text(box.hi) + " (" + hdf5Detail() + ").";
-  }
-  // After a parallel read closed the serial handles.
-  void reopen() {
-    Id fapl = fileAccess();
-    file_ = Id(H5Fopen(path_.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
-    if (file_) dset_ = Id(H5Dopen2(file_.get(), dataset_.c_str(), H5P_DEFAULT), H5Dclose);
-    if (!dset_)
-      throw InputError("The HDF5 file '" + printableText(path_) + "' cannot be opened again (" +
-                       hdf5Detail() + ").");
-  }
-
-#ifdef BRICKRAY_PARALLEL_HDF5
-  // Collective over io.comm: every rank opens the file with MPI-IO, then takes part in R rounds
-  // of H5Dread (R = the most boxes any rank has), selecting nothing where it has no box r, and
-  // closes the file. A rank that fails carries on through every collective call and throws only
-  // at the end, so that no rank waits forever. Each dst is written only during its own round.
-  void readParallel(const std::vector<BoxRead>& reads, const IoContext& io) {
-    quietHdf5();
-    const MPI_Comm comm = *static_cast<const MPI_Comm*>(io.comm->mpiComm());
-    const int64_t valueSize = int64_t(scalarSize(info_.type));
-    // Large boxes go in z-slabs of at most kSlabBytes, which bounds MPI-IO's collective buffers
-    // and moves the progress counter.
-    constexpr int64_t kSlabBytes = int64_t(256) << 20;
-    std::vector<BoxRead> inside;
-    bool outside = false;  // a caller's bug, thrown as InternalError once the collectives end
-    for (const BoxRead& r : reads) {
-      if (r.box.empty() || Box3i{{0, 0, 0}, info_.dims}.contains(r.box))
-        inside.push_back(r);
-      else
-        outside = true;
-    }
-    const std::vector<BoxRead> pieces = cutIntoSlabs(inside, valueSize, kSlabBytes);
-    // The serial handles close first, so that the file is open through one driver only.
-    dset_.reset();
-    file_.reset();
-    std::string error;  // this rank's first failure
-    auto note = [&](const std::string& what) {
-      if (error.empty()) error = what;
-    };
-    {
-      Id fapl = fileAccess();
-      H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL);
-      Id file(H5Fopen(path_.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
-      Id dset = file ? Id(H5Dopen2(file.get(), dataset_.c_str(), H5P_DEFAULT), H5Dclose) : Id();
-      Id fspace = dset ? Id(H5Dget_space(dset.get()), H5Sclose) : Id();
-      if (!fspace)
-        note("The HDF5 file '" + printableText(path_) + "' cannot be opened with MPI-IO (" +
-             hdf5Detail() + ").");
-      // The rounds are collective H5Dread calls: only ranks that all opened the file may enter.
-      double status[2] = {error.empty() ? 0.0 : 1.0, double(pieces.size())};
-      io.comm->allreduceMax(status, 2);
-      Id dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
-      H5Pset_dxpl_mpio(
-          dxpl.get(), io.mode == IoMode::Collective ? H5FD_MPIO_COLLECTIVE : H5FD_MPIO_INDEPENDENT);
-      const int64_t rounds = status[0] == 0 ? int64_t(status[1]) : 0;
-      // What ran: HDF5 may break a collective request into independent I/O (it reports which).
-      IoMethod used = ioMethodOf(io.mode);
-      for (int64_t r = 0; r < rounds; ++r) {
-        const bool mine = r < int64_t(pieces.size());
-        const hsize_t count = mine ? hsize_t(pieces[r].box.count()) : 1;
-        Id mspace(H5Screate_simple(1, &count, nullptr), H5Sclose);
-        bool ok = mine ? select(fspace.get(), pieces[r].box)
-                       : H5Sselect_none(fspace.get()) >= 0 && H5Sselect_none(mspace.get()) >= 0;
-        char unused = 0;
-        void* dst = mine ? pieces[r].dst : &unused;
-        ok = H5Dread(dset.get(), native_, mspace.get(), fspace.get(), dxpl.get(), dst) >= 0 && ok;
-        H5D_mpio_actual_io_mode_t actual = H5D_MPIO_NO_COLLECTIVE;
-        if (ok && H5Pget_mpio_actual_io_mode(dxpl.get(), &actual) >= 0 &&
-            actual == H5D_MPIO_NO_COLLECTIVE)
-          used = IoMethod::Independent;
-        if (!ok && mine) note(readFailure(pieces[r].box));
-        if (!ok && !mine)
-          note("The HDF5 file '" + printableText(path_) +
-               "' cannot be read: a collective read of '" + printableText(dataset_) + "' fails (" +
-               hdf5Detail() + ").");
-        if (mine) io.addProgress(pieces[r].box.count() * valueSize);
-      }
-      io.record(used);
-    }  // dxpl, fspace, dset, then the file close (collective) on every rank that opened it
-    if (outside)
-      throw InternalError("readBoxes was given a box outside the volume of " + path_ + ".");
-    if (!error.empty()) throw InputError(error);
-  }
-#endif
-
-  std::string path_, dataset_;
-  Id file_, dset_;  // serial handles: open from openHdf5 until a parallel read
-  VolumeInfo info_;
-  hid_t native_;  // H5T_NATIVE_* of the stored type: HDF5 converts the byte order
-  int rank_;      // 3 or 4 (time first)
-  std::string layout_;
-};
-
-// Reads a dataset's metadata attributes; every failure names the file, the dataset and the
-// attribute.
-class Attributes {
- public:
-  Attributes(hid_t dset, std::string path, std::string dataset)
-      : dset_(dset), path_(std::move(path)), dataset_(std::move(dataset)) {}
-
-  [[noreturn]] void fail(const std::string& name, const std::string& why) const {
-    throw InputError("The HDF5 file '" + printableText(path_) +
-                     "' cannot be used: the attribute '" + name + "' of dataset '" +
-                     printableText(dataset_) + "' " + why + ".");
-  }
-  // All values of a numeric attribute, or nullopt when there is none.
-  std::optional<std::vector<double>> numbers(const char* name) const {
-    Id attr = open(name);
-    if (!attr) return std::nullopt;
-    Id type(H5Aget_type(attr.get()), H5Tclose);
-    const H5T_class_t c = H5Tget_class(type.get());
-    if (c != H5T_INTEGER && c != H5T_FLOAT) fail(name, "is not numeric");
-    std::vector<double> v(size_t(points(attr.get(), name)));
-    if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, v.data()) < 0)
-      fail(name, "cannot be read (" + hdf5Detail() + ")");
-    for (double d : v)
-      if (!std::isfinite(d)) fail(name, "holds a value that is not finite");
-    return v;
-  }
-  std::optional<Vec3> triple(const char* name, bool zyx, bool positive) const {
-    auto v = numbers(name);
-    if (!v) return std::nullopt;
-    if (v->size() != 3)
-      fail(name, "has " + std::to_string(v->size()) + " values, but must have 3 (" +
-                     (zyx ? "z, y, x" : "x, y, z") + ")");
-    Vec3 r{(*v)[0], (*v)[1], (*v)[2]};
-    if (zyx) std::swap(r.x, r.z);
-    if (positive && !(r.x > 0 && r.y > 0 && r.z > 0)) fail(name, "must be three positive numbers");
-    return r;
-  }
-  std::optional<double> number(const char* name) const {
-    auto v = numbers(name);
-    if (!v) return std::nullopt;
-    if (v->size() != 1)
-      fail(name, "has " + std::to_string(v->size()) + " values, but must be one number");
-    return (*v)[0];
-  }
-  // A string attribute (fixed or variable length), or nullopt when there is none.
-  std::optional<std::string> text(const char* name) const {
-    Id attr = open(name);
-    if (!attr) return std::nullopt;
-    Id type(H5Aget_type(attr.get()), H5Tclose);
-    if (H5Tget_class(type.get()) != H5T_STRING || points(attr.get(), name) != 1)
-      fail(name, "must be one string");
-    std::string s;
-    if (H5Tis_variable_str(type.get()) > 0) {
-      Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
-      H5Tset_size(mem.get(), H5T_VARIABLE);
-      H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
-      char* p = nullptr;
-      if (H5Aread(attr.get(), mem.get(), &p) < 0)
-        fail(name, "cannot be read (" + hdf5Detail() + ")");
-      s = p ? p : "";
-      H5free_memory(p);
-    } else {
-      s.assign(H5Tget_size(type.get()), '\0');
-      if (H5Aread(attr.get(), type.get(), s.data()) < 0)
-        fail(name, "cannot be read (" + hdf5Detail() + ")");
-      s = s.substr(0, s.find('\0'));
-    }
-    return trim(s);
-  }
-
- private:
-  Id open(const char* name) const {
-    if (H5Aexists(dset_, name) <= 0) {
-      H5Eclear2(H5E_DEFAULT);
-      return Id();
-    }
-    Id attr(H5Aopen(dset_, name, H5P_DEFAULT), H5Aclose);
-    if (!attr) fail(name, "cannot be opened (" + hdf5Detail() + ")");
-    return attr;
-  }
-  int64_t points(hid_t attr, const char* name) const {
-    Id space(H5Aget_space(attr), H5Sclose);
-    const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-    if (n < 1 || n > 64) fail(name, "has " + std::to_string(n) + " values");
-    return n;
-  }
-
-  hid_t dset_;
-  std::string path_, dataset_;
-};
-
-VolumeInfo gridFromAttributes(const Attributes& a) {
-  VolumeInfo info;
-  if (auto c = a.text("centering")) {
-    const std::string u = upperCase(*c);
-    if (u == "ZONAL" || u == "CELL")
-      info.centering = Centering::Zonal;
-    else if (u != "NODAL" && u != "POINT")
-      a.fail("centering", "is '" + printableText(*c) + "', but must be 'nodal' or 'zonal'");
-  }
-  if (auto o = a.triple("origin", false, false)) info.origin = *o;
-  if (auto s = a.triple("spacing", false, true))
-    info.spacing = *s;
-  else if (auto e = a.triple("element_size_um", true, true))
-    info.spacing = *e;
-  else if (auto e2 = a.triple("element_size", true, true))
-    info.spacing = *e2;
-  if (auto s = a.number("scale_factor")) {
-    if (*s == 0) a.fail("scale_factor", "is 0, which would make every value the same");
-    info.valueScale = *s;
-  }
-  if (auto o = a.number("add_offset")) info.valueOffset = *o;
-  return info;
 }
 
 [[noreturn]] void refuse(const std::string& path, const std::string& why) {
@@ -613,13 +278,12 @@ void checkDatasetPath(hid_t file, const std::string& path, const std::string& da
     }
     Id obj(H5Oopen(file, sofar.c_str(), H5P_DEFAULT), H5Oclose);
     if (!obj)
-      refuse(path, "'" + printableText(sofar) + "' cannot be opened (" + hdf5Detail() + ")");
+      refuse(path, printableText("'" + sofar + "'") + " cannot be opened (" + hdf5Detail() + ")");
     const H5I_type_t type = H5Iget_type(obj.get());
-    if (!last && type != H5I_GROUP)
-      refuse(path, "'" + printableText(sofar) + "' is a dataset, not a group; " + c.available());
+    const std::string what = printableText("'" + sofar + "' is ");
+    if (!last && type != H5I_GROUP) refuse(path, what + "a dataset, not a group; " + c.available());
     if (last && type != H5I_DATASET)
-      refuse(path, "'" + printableText(sofar) + "' is " +
-                       (type == H5I_GROUP ? "a group" : "a datatype") + ", not a dataset; " +
+      refuse(path, what + (type == H5I_GROUP ? "a group" : "a datatype") + ", not a dataset; " +
                        c.available());
   }
 }
@@ -627,7 +291,7 @@ void checkDatasetPath(hid_t file, const std::string& path, const std::string& da
 // The grid: the dataset's (t,) z, y, x shape and type, placed by its attributes.
 VolumeInfo describeDataset(hid_t dset, const std::string& path, const std::string& dataset,
                            const DatasetShape& shape) {
-  VolumeInfo info = gridFromAttributes(Attributes(dset, path, dataset));
+  VolumeInfo info = gridFromAttributes(dset, path, dataset);
   const int t = shape.dims.size() == 4 ? 1 : 0;
   info.dims = {int64_t(shape.dims[t + 2]), int64_t(shape.dims[t + 1]), int64_t(shape.dims[t])};
   info.type = *shape.value.type;
@@ -664,8 +328,8 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& input, const OpenOptio
   info.variables = c.suitable;
   checkOptions(info, OpenOptions{"", options.timeStep}, input);
   info.timeStep = options.timeStep;
-  return std::make_unique<Hdf5Source>(path, dataset, std::move(file), std::move(dset), info,
-                                      shape.value.native, int(shape.dims.size()), shape.layout);
+  return makeHdf5Source(path, dataset, std::move(file), std::move(dset), info, shape.value.native,
+                        int(shape.dims.size()), shape.layout);
 }
 
 }  // namespace br
