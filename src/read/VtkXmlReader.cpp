@@ -228,12 +228,145 @@ int64_t base64Chars(int64_t bytes) {
   return (bytes + 2) / 3 * 4;
 }
 
+// Where an array's binary data lie: from a byte offset (raw) or from the offset of its first
+// base64 character; `avail` is what the file holds from there on (bytes or characters).
+struct ArrayData {
+  bool base64 = true, inline_ = true;  // inline_: a "binary" array, which ends at its tag
+  int64_t start = 0, avail = 0;
+};
+
+ArrayData locateArray(const Encoding& e, const XmlArray& a, const std::string& format,
+                      const std::string& what, const Refusal& fail) {
+  ArrayData d;
+  d.inline_ = format == "binary";
+  if (d.inline_) {
+    TextCursor c(e.file, a.contentStart);
+    while (c.peek() == ' ' || c.peek() == '\t' || c.peek() == '\n' || c.peek() == '\r') c.get();
+    d.start = c.pos();
+    d.avail = a.chars;
+    if (a.words != 1)
+      fail("its " + what + " has " + std::string(a.words ? "white space inside its" : "no") +
+           " base64 data; brickray reads them written as one run, as VTK writes them");
+    return d;
+  }
+  if (!e.appendedEncoding) fail("its " + what + " is appended, but the file has no AppendedData");
+  if (*e.appendedEncoding != "raw" && *e.appendedEncoding != "base64")
+    fail("its AppendedData encoding is '" + *e.appendedEncoding + "', not raw or base64");
+  d.base64 = *e.appendedEncoding == "base64";
+  auto offset = parseInt64(attribute(a.attrs, "offset", ""));
+  if (!offset || *offset < 0) fail("its " + what + " has no valid offset");
+  d.start = e.appendedStart + *offset;
+  d.avail = e.file->size() - d.start;
+  if (d.avail < 0) fail("its " + what + " starts past the end of the file");
+  return d;
+}
+
+[[noreturn]] void arrayTooShort(const ArrayData& d, int64_t needed, const std::string& what,
+                                const Refusal& fail) {
+  fail("its " + what + " needs " + std::to_string(needed) +
+       (d.base64 ? " base64 characters" : " bytes") + " but the file holds " +
+       std::to_string(d.avail) + " (the file is truncated)");
+}
+
+// Checks that the file holds `used` bytes or characters from d.start; inline data end at their
+// closing tag, so their length must be exactly what they hold.
+void checkArrayLength(const ArrayData& d, int64_t used, const std::string& what,
+                      const Refusal& fail) {
+  if (d.avail < used) arrayTooShort(d, used, what, fail);
+  if (d.inline_ && d.avail != used)
+    fail("its " + what + " has " + std::to_string(d.avail) + " base64 characters, but its size " +
+         "and header make " + std::to_string(used));
+}
+
+// Uncompressed: [size in bytes], then the values.
+std::unique_ptr<ValueArray> openPlainArray(const Encoding& e, const ArrayData& d,
+                                           const ArrayLayout& values, const std::string& what,
+                                           const Refusal& fail) {
+  const int64_t hs = e.headerSize, need = values.dims.product() * int64_t(values.valueSize);
+  checkArrayLength(d, d.base64 ? base64Chars(hs + need) : hs + need, what, fail);
+  std::shared_ptr<ByteFile> bytes = e.file;
+  if (d.base64) bytes = std::make_shared<Base64File>(e.file, d.start, hs + need, what);
+  const int64_t declared = headerWords(*bytes, d.base64 ? 0 : d.start, 1, e, fail)[0];
+  if (declared != need)
+    fail("its " + what + " holds " + std::to_string(declared) + " bytes, but its piece needs " +
+         std::to_string(need));
+  ArrayLayout l = values;
+  l.offset = (d.base64 ? 0 : d.start) + hs;
+  return std::make_unique<BinaryValues>(bytes, l);
+}
+
+// The block sizes of a zlib header [blocks][block size][last block size] for `need` bytes.
+struct ZlibHeader {
+  int64_t blocks = 0, blockSize = 0, headerBytes = 0;
+};
+
+ZlibHeader readZlibHeader(const Encoding& e, const ArrayData& d, int64_t need,
+                          const std::string& what, const Refusal& fail) {
+  const int64_t hs = e.headerSize;
+  const int64_t availBytes = d.base64 ? d.avail / 4 * 3 : d.avail;
+  if (availBytes < 3 * hs) arrayTooShort(d, d.base64 ? base64Chars(3 * hs) : 3 * hs, what, fail);
+  std::shared_ptr<ByteFile> file = e.file;
+  if (d.base64) file = std::make_shared<Base64File>(e.file, d.start, 3 * hs, what);
+  const auto head = headerWords(*file, d.base64 ? 0 : d.start, 3, e, fail);
+  ZlibHeader z{head[0], head[1], 0};
+  const int64_t last = head[2];
+  if (z.blockSize < 1 || z.blocks != (need + z.blockSize - 1) / z.blockSize ||
+      last !=
+          (need % z.blockSize == 0 ? (last == z.blockSize ? z.blockSize : 0) : need % z.blockSize))
+    fail("its " + what + " has the zlib header " + std::to_string(z.blocks) + " blocks of " +
+         std::to_string(z.blockSize) + " bytes (the last " + std::to_string(last) +
+         "), which does not hold the " + std::to_string(need) + " bytes of its piece");
+  if (std::min(z.blockSize, need) > kMaxBlockBytes)
+    fail("its zlib blocks of " + std::to_string(z.blockSize) + " bytes are larger than the " +
+         std::to_string(kMaxBlockBytes >> 20) + " MiB brickray inflates at once");
+  if (z.blocks > availBytes / hs - 3)
+    fail("its " + what + " has a zlib header of " + std::to_string(z.blocks) +
+         " blocks, longer than the " + std::to_string(d.avail) +
+         (d.base64 ? " base64 characters" : " bytes") + " the file holds (the file is truncated)");
+  z.headerBytes = (3 + z.blocks) * hs;  // no overflow: it fits in the file
+  return z;
+}
+
+// Compressed: the zlib header, the compressed size of each block, then the blocks.
+std::unique_ptr<ValueArray> openZlibArray(const Encoding& e, const ArrayData& d,
+                                          const ArrayLayout& values, const std::string& what,
+                                          const Refusal& fail) {
+  const int64_t hs = e.headerSize, need = values.dims.product() * int64_t(values.valueSize);
+  const ZlibHeader z = readZlibHeader(e, d, need, what, fail);
+  std::shared_ptr<ByteFile> header = e.file;
+  if (d.base64) header = std::make_shared<Base64File>(e.file, d.start, z.headerBytes, what);
+  auto sizes = headerWords(*header, (d.base64 ? 0 : d.start) + 3 * hs, z.blocks, e, fail);
+  const int64_t availBytes = d.base64 ? d.avail / 4 * 3 : d.avail;
+  const std::string held = std::to_string(d.avail) + (d.base64 ? " base64 characters" : " bytes");
+  int64_t packed = 0;
+  for (int64_t s : sizes) {
+    if (s > int64_t(compressBound(uLong(std::min(z.blockSize, need)))))
+      fail("its " + what + " has a zlib block of " + std::to_string(s) +
+           " bytes, more than zlib makes of " + std::to_string(std::min(z.blockSize, need)));
+    packed += s;
+    if (packed > availBytes)
+      fail("its " + what + " has zlib blocks of more than the " + held +
+           " the file holds (the file is truncated)");
+  }
+  checkArrayLength(
+      d, d.base64 ? base64Chars(z.headerBytes) + base64Chars(packed) : z.headerBytes + packed, what,
+      fail);
+  std::shared_ptr<ByteFile> data = e.file;
+  int64_t dataStart = d.start + z.headerBytes;
+  if (d.base64) {
+    data = std::make_shared<Base64File>(e.file, d.start + base64Chars(z.headerBytes), packed, what);
+    dataStart = 0;
+  }
+  auto inflated =
+      std::make_shared<ZlibBlockFile>(data, dataStart, std::move(sizes), z.blockSize, need, what);
+  return std::make_unique<BinaryValues>(inflated, values);
+}
+
 std::unique_ptr<ValueArray> openArray(const Encoding& e, const XmlArray& a, const Vec3i& dims,
                                       ScalarType type, const std::string& what,
                                       const Refusal& fail) {
   const std::string format = attribute(a.attrs, "format", "");
-  const size_t vs = scalarSize(type);
-  const int64_t count = dims.product(), need = count * int64_t(vs);
+  const int64_t count = dims.product();
   if (format == "ascii") {
     if (a.words != count)
       fail("its " + what + " has " + std::to_string(a.words) + " ascii values, but its piece has " +
@@ -248,101 +381,9 @@ std::unique_ptr<ValueArray> openArray(const Encoding& e, const XmlArray& a, cons
     fail("its data are compressed with " + e.compressor +
          ", and brickray reads uncompressed and vtkZLibDataCompressor data only; rewrite it with "
          "SetCompressorTypeToZLib() or SetCompressorTypeToNone()");
-
-  // Where the array's header lies: a byte offset (raw) or the offset of its first base64
-  // character; `avail` is what the file holds from there on (bytes or characters).
-  bool base64 = true;
-  int64_t start = 0, avail = 0;
-  if (format == "binary") {
-    TextCursor c(e.file, a.contentStart);
-    while (c.peek() == ' ' || c.peek() == '\t' || c.peek() == '\n' || c.peek() == '\r') c.get();
-    start = c.pos();
-    avail = a.chars;
-    if (a.words != 1)
-      fail("its " + what + " has " + std::string(a.words ? "white space inside its" : "no") +
-           " base64 data; brickray reads them written as one run, as VTK writes them");
-  } else {
-    if (!e.appendedEncoding) fail("its " + what + " is appended, but the file has no AppendedData");
-    if (*e.appendedEncoding != "raw" && *e.appendedEncoding != "base64")
-      fail("its AppendedData encoding is '" + *e.appendedEncoding + "', not raw or base64");
-    base64 = *e.appendedEncoding == "base64";
-    auto offset = parseInt64(attribute(a.attrs, "offset", ""));
-    if (!offset || *offset < 0) fail("its " + what + " has no valid offset");
-    start = e.appendedStart + *offset;
-    avail = e.file->size() - start;
-    if (avail < 0) fail("its " + what + " starts past the end of the file");
-  }
-  const int64_t hs = e.headerSize;
-  auto tooShort = [&](int64_t needed) {
-    fail("its " + what + " needs " + std::to_string(needed) +
-         (base64 ? " base64 characters" : " bytes") + " but the file holds " +
-         std::to_string(avail) + " (the file is truncated)");
-  };
-  // Inline data end at their closing tag, so their length must be exactly what they hold.
-  auto checkLength = [&](int64_t used) {
-    if (avail < used) tooShort(used);
-    if (format == "binary" && avail != used)
-      fail("its " + what + " has " + std::to_string(avail) + " base64 characters, but its size " +
-           "and header make " + std::to_string(used));
-  };
-  const ArrayLayout values{0, dims, vs, e.swap};
-  if (!zlib) {
-    checkLength(base64 ? base64Chars(hs + need) : hs + need);
-    std::shared_ptr<ByteFile> bytes = e.file;
-    if (base64) bytes = std::make_shared<Base64File>(e.file, start, hs + need, what);
-    const int64_t declared = headerWords(*bytes, base64 ? 0 : start, 1, e, fail)[0];
-    if (declared != need)
-      fail("its " + what + " holds " + std::to_string(declared) + " bytes, but its piece needs " +
-           std::to_string(need));
-    ArrayLayout l = values;
-    l.offset = (base64 ? 0 : start) + hs;
-    return std::make_unique<BinaryValues>(bytes, l);
-  }
-
-  // Compressed: [blocks][block size][last block size][compressed sizes], then the blocks.
-  const int64_t availBytes = base64 ? avail / 4 * 3 : avail;
-  if (availBytes < 3 * hs) tooShort(base64 ? base64Chars(3 * hs) : 3 * hs);
-  auto headerFile = [&](int64_t bytes) -> std::shared_ptr<ByteFile> {
-    if (base64) return std::make_shared<Base64File>(e.file, start, bytes, what);
-    return e.file;
-  };
-  const int64_t at = base64 ? 0 : start;
-  const auto head = headerWords(*headerFile(3 * hs), at, 3, e, fail);
-  const int64_t blocks = head[0], blockSize = head[1], last = head[2];
-  if (blockSize < 1 || blocks != (need + blockSize - 1) / blockSize ||
-      last != (need % blockSize == 0 ? (last == blockSize ? blockSize : 0) : need % blockSize))
-    fail("its " + what + " has the zlib header " + std::to_string(blocks) + " blocks of " +
-         std::to_string(blockSize) + " bytes (the last " + std::to_string(last) +
-         "), which does not hold the " + std::to_string(need) + " bytes of its piece");
-  if (std::min(blockSize, need) > kMaxBlockBytes)
-    fail("its zlib blocks of " + std::to_string(blockSize) + " bytes are larger than the " +
-         std::to_string(kMaxBlockBytes >> 20) + " MiB brickray inflates at once");
-  const std::string held = std::to_string(avail) + (base64 ? " base64 characters" : " bytes");
-  if (blocks > availBytes / hs - 3)
-    fail("its " + what + " has a zlib header of " + std::to_string(blocks) +
-         " blocks, longer than the " + held + " the file holds (the file is truncated)");
-  const int64_t headerBytes = (3 + blocks) * hs;  // no overflow: it fits in the file
-  auto sizes = headerWords(*headerFile(headerBytes), at + 3 * hs, blocks, e, fail);
-  int64_t packed = 0;
-  for (int64_t s : sizes) {
-    if (s > int64_t(compressBound(uLong(std::min(blockSize, need)))))
-      fail("its " + what + " has a zlib block of " + std::to_string(s) +
-           " bytes, more than zlib makes of " + std::to_string(std::min(blockSize, need)));
-    packed += s;
-    if (packed > availBytes)
-      fail("its " + what + " has zlib blocks of more than the " + held +
-           " the file holds (the file is truncated)");
-  }
-  checkLength(base64 ? base64Chars(headerBytes) + base64Chars(packed) : headerBytes + packed);
-  std::shared_ptr<ByteFile> data = e.file;
-  int64_t dataStart = start + headerBytes;
-  if (base64) {
-    data = std::make_shared<Base64File>(e.file, start + base64Chars(headerBytes), packed, what);
-    dataStart = 0;
-  }
-  auto inflated =
-      std::make_shared<ZlibBlockFile>(data, dataStart, std::move(sizes), blockSize, need, what);
-  return std::make_unique<BinaryValues>(inflated, values);
+  const ArrayData d = locateArray(e, a, format, what, fail);
+  const ArrayLayout values{0, dims, scalarSize(type), e.swap};
+  return zlib ? openZlibArray(e, d, values, what, fail) : openPlainArray(e, d, values, what, fail);
 }
 
 // ---- The source: pieces assembled by their extents, axes flipped by negative directions ----
