@@ -38,6 +38,12 @@ std::string numberText(double v) {
   return os.str();
 }
 
+std::string numberText(float v) {
+  char text[64];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, v);
+  return ec == std::errc() ? std::string(text, end) : numberText(double(v));
+}
+
 bool endsWithNoCase(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() &&
          upperCase(s.substr(s.size() - suffix.size())) == upperCase(suffix);

@@ -16,9 +16,11 @@ std::string upperCase(std::string_view s);
 std::string lowerCase(std::string_view s);
 // At most `n` characters of a header line, then "...", for quoting it in a one-line message.
 std::string excerpt(std::string_view s, size_t n = 40);
-// A number as a message shows it: up to 10 significant digits, so that two neighbouring
-// coordinates that differ are shown different.
+// A number as a message shows it. double: 10 significant digits, so that two neighbouring
+// coordinates that differ are shown different (and a float read as double shows no noise);
+// float (a header field): the shortest text that reads back as the same float ("1e+30").
 std::string numberText(double v);
+std::string numberText(float v);
 // Text from a file as it may appear in a one-line message: bytes outside printable ASCII become
 // \xNN, so that a binary file given as a header (or a stray control character) cannot cut the
 // message at a NUL, break it over lines or drive the terminal.
