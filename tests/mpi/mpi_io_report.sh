@@ -10,14 +10,15 @@ source "$(dirname "$0")/../app/lib.sh"
 br_init "$@"
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 cd "$T" || exit 2
-PY=/usr/bin/python3  # Debian's, with numpy, h5py and netCDF4
+PY=/usr/bin/python3  # Debian's, with numpy, h5py, netCDF4 and nibabel
 
-# One 24x20x16 float32 volume in each format, written here (NRRD and NIfTI headers by the
-# formats' layouts, HDF5 and NetCDF by their own libraries).
-$PY - <<'PY' || { echo "mpi_io_report: Debian python3 with numpy, h5py and netCDF4 is required"; exit 1; }
-import gzip, struct
+# One 24x20x16 float32 volume in each format, written here (NRRD headers by the format's
+# layout; NIfTI, HDF5 and NetCDF by their own libraries).
+$PY - <<'PY' || { echo "mpi_io_report: Debian python3 with numpy, h5py, netCDF4 and nibabel is required"; exit 1; }
+import gzip
 import numpy as np
 import h5py, netCDF4
+import nibabel as nib
 z, y, x = np.mgrid[0:16, 0:20, 0:24].astype(np.float32)
 v = np.exp(-((x - 11) ** 2 + (y - 9) ** 2 + (z - 7) ** 2) / 40).astype('<f4')
 v.tofile('v_24x20x16_float32.raw')
@@ -31,14 +32,7 @@ open('series.visit', 'w').write('v.bov\nv.bov\n')
 head = 'NRRD0004\ntype: float\ndimension: 3\nsizes: 24 20 16\nendian: little\n'
 open('v.nhdr', 'w').write(head + 'encoding: raw\ndata file: v_24x20x16_float32.raw\n')
 open('v.nrrd', 'wb').write((head + 'encoding: gzip\n\n').encode() + gzip.compress(v.tobytes()))
-hdr = bytearray(348)
-struct.pack_into('<i', hdr, 0, 348)
-struct.pack_into('<8h', hdr, 40, 3, 24, 20, 16, 1, 1, 1, 1)
-struct.pack_into('<hh', hdr, 70, 16, 32)  # datatype float32, bitpix
-struct.pack_into('<8f', hdr, 76, 1, 1, 1, 1, 1, 1, 1, 1)
-struct.pack_into('<f', hdr, 108, 352.0)
-hdr[344:348] = b'n+1\0'
-open('v.nii.gz', 'wb').write(gzip.compress(bytes(hdr) + b'\0' * 4 + v.tobytes()))
+nib.save(nib.Nifti1Image(v.transpose(2, 1, 0), np.eye(4)), 'v.nii.gz')  # x fastest
 with h5py.File('v.h5', 'w') as f:
     f.create_dataset('/v', data=v)
 with netCDF4.Dataset('v.nc', 'w', format='NETCDF4') as f:
