@@ -3,10 +3,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "composite/LocalComposite.h"
+#include "core/Clock.h"
 #include "core/Error.h"
 #include "deliver/StatsFile.h"
 #include "app/Progress.h"
@@ -15,11 +15,6 @@
 
 namespace br {
 namespace {
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 // The kernel indexes a brick with 32-bit offsets: split further until every brick fits.
 Decomposition decompose(const VolumeInfo& info, int ranks, int count, int ghost) {
   for (;;) {
@@ -38,7 +33,7 @@ Scene loadScene(const SceneOptions& o, Communicator& comm) {
   auto t0 = Clock::now();
   std::unique_ptr<VolumeSource> src;
   agree(comm, [&] { src = openVolume(o.input, o.open); });
-  const double open = since(t0);
+  const double open = secondsSince(t0);
   Scene s = loadScene(*src, o, comm);
   // read_s: opening the input plus reading this rank's bricks, the slowest rank's; the peak
   // RSS so far shows whether any reader held more than its bricks.
@@ -93,11 +88,10 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
       bytes += b.stored.count() * int64_t(scalarSize(s.info.type));
     }
     s.readBytes = double(bytes);
-    ReadProgress progress(o.input, bytes,
-                          o.showProgress && comm.rank() == 0 && ReadProgress::stderrIsTerminal());
+    ReadProgress progress(o.input, bytes, o.showProgress && comm.rank() == 0 && stderrIsTerminal());
     src.readBoxes(reads, IoContext{&comm, o.io, progress.counter(), &s.io});
   });
-  s.readSeconds = since(tRead);
+  s.readSeconds = secondsSince(tRead);
   double range[2] = {1e300, 1e300};  // {min, -max} so one allreduceMin serves both
   agree(comm, [&] {
     for (Brick& b : s.bricks) {
@@ -136,7 +130,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     for (const Box3i& box : s.decomposition.rankBoxes)
       rankRects.push_back(screenRect(cellsToWorld(s.info, box), cam));
   }
-  f.times.metadata = since(t);
+  f.times.metadata = secondsSince(t);
 
   // overhead: hand the frame's parameters to the renderer (classification, macrocells).
   t = Clock::now();
@@ -145,7 +139,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   if (rs.skipEmpty)
     tbb::parallel_for(size_t(0), s.cells.size(),
                       [&](size_t i) { classifyMacrocells(s.cells[i], fs); });
-  f.times.overhead = since(t);
+  f.times.overhead = secondsSince(t);
 
   // render: this rank's bricks into their partial images (bricks and tiles in parallel).
   t = Clock::now();
@@ -159,7 +153,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   });
   double samples = 0;
   for (const auto& m : stats) samples += double(m.samples);
-  f.times.render = since(t);
+  f.times.render = secondsSince(t);
 
   // composite: this rank's bricks in shared memory, then across ranks (result on rank 0).
   t = Clock::now();
@@ -180,8 +174,8 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
         compositor->composite(comm, f.rankImage, ranksInOrder, rankRects, width, height, f.image);
     f.bytesSent = double(comm.bytesSent() - before);
   }
-  f.times.composite = since(t);
-  f.times.total = since(tFrame);
+  f.times.composite = secondsSince(t);
+  f.times.total = secondsSince(tFrame);
 
   if (distributed) {
     // Per stage, the slowest rank (DESIGN.md section 7); samples summed over ranks.

@@ -2,8 +2,9 @@
 
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
+
+#include "core/Clock.h"
 
 namespace br {
 
@@ -22,22 +23,22 @@ ReadProgress::~ReadProgress() {
   thread_.join();
 }
 
-bool ReadProgress::stderrIsTerminal() {
+bool stderrIsTerminal() {
   return ::isatty(STDERR_FILENO) == 1;
 }
 
 void ReadProgress::watch() {
-  using namespace std::chrono;
-  const auto start = steady_clock::now();
+  using std::chrono::milliseconds, std::chrono::seconds;
+  const auto start = Clock::now();
   std::unique_lock<std::mutex> lock(mutex_);
   // Nothing for the first second; then a redraw four times a second.
   if (wake_.wait_for(lock, seconds(1), [this] { return stop_; })) return;
   auto draw = [&] {
-    const double seconds = duration<double>(steady_clock::now() - start).count();
+    const double elapsed = secondsSince(start);
     const double mib = double(done_.load(std::memory_order_relaxed)) / (1 << 20);
     const double total = double(total_) / (1 << 20);
     std::fprintf(stderr, "\rreading %s: %3.0f%% (%.0f of %.0f MiB, %.0f MiB/s)", label_.c_str(),
-                 100.0 * mib / total, mib, total, mib / seconds);
+                 100.0 * mib / total, mib, total, mib / elapsed);
     std::fflush(stderr);
   };
   draw();

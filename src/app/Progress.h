@@ -1,5 +1,5 @@
-// The progress line of a long read: on a terminal only, on rank 0 only, and only once the read
-// has taken a second, so quick reads and logs stay clean.
+// Progress lines on stderr, drawn on a terminal only. A long read's line: on rank 0 only, and
+// only once the read has taken a second, so quick reads and logs stay clean.
 #pragma once
 #include <atomic>
 #include <condition_variable>
@@ -10,6 +10,9 @@
 
 namespace br {
 
+// True when this process writes to a terminal on stderr (progress lines are drawn only there).
+bool stderrIsTerminal();
+
 class ReadProgress {
  public:
   // Watches `done` (bytes delivered so far, updated by the reader) against `total` bytes while
@@ -19,8 +22,6 @@ class ReadProgress {
   ReadProgress(const ReadProgress&) = delete;
   ReadProgress& operator=(const ReadProgress&) = delete;
   std::atomic<int64_t>* counter() { return &done_; }
-  // True when this process writes to a terminal on stderr.
-  static bool stderrIsTerminal();
 
  private:
   void watch();

@@ -3,7 +3,6 @@
 #include <tbb/info.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -239,7 +238,7 @@ int runBench(Options& o, Communicator& comm) {
   std::vector<double> frameS;
   StageTimes sum;
   double samples = 0, sentMax = 0, sentTotal = 0;
-  bool progress = ReadProgress::stderrIsTerminal() && !o.quiet && comm.rank() == 0;
+  bool progress = stderrIsTerminal() && !o.quiet && comm.rank() == 0;
   for (int i = 0; i < o.frames; ++i) {
     View3D v = i < nx ? rotateAboutAxis(v0, 0, 360.0 * (i + 1) / nx)
                       : rotateAboutAxis(v0, 1, 360.0 * (i - nx + 1) / ny);

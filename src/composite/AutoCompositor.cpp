@@ -3,20 +3,16 @@
 // algorithm that minimises the cost model of CostModel.h for P, the image size and the active
 // fraction of the partial images.
 #include <algorithm>
-#include <chrono>
+#include <map>
 
 #include "composite/Algorithms.h"
 #include "composite/CostModel.h"
 #include "composite/ScheduleRunner.h"
 #include "composite/SparseImage.h"
+#include "core/Clock.h"
 
 namespace br {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // Collective. Ranks 2i and 2i+1 ping-pong (an odd last rank sits out); each rank times its own
 // side. Every message is answered before the next is sent, and send() never blocks, so the pair
@@ -38,7 +34,7 @@ CommCosts measureCosts(Communicator& comm) {
           comm.send(partner, kProbeTag, msg);
         }
       }
-      return since(t0) / (2.0 * reps);
+      return secondsSince(t0) / (2.0 * reps);
     };
     constexpr size_t kBig = size_t(1) << 18;
     oneWay(8, 2);  // warm up the path
@@ -56,7 +52,7 @@ CommCosts measureCosts(Communicator& comm) {
   constexpr int kReps = 4;
   auto t0 = Clock::now();
   for (int i = 0; i < kReps; ++i) blendSparse(frame, a.rect, viewOf(a), false);
-  v[2] = since(t0) / (kReps * double(a.rect.area()));
+  v[2] = secondsSince(t0) / (kReps * double(a.rect.area()));
   comm.allreduceMax(v, 3);
   comm.flush();
   return {v[0], v[1], v[2]};

@@ -7,7 +7,6 @@
 
 namespace br {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 // Rodrigues rotation of v about unit axis k.
 Vec3 rotate(Vec3 v, Vec3 k, double rad) {

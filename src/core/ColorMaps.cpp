@@ -12,11 +12,10 @@
 #include <iterator>
 
 #include "core/TransferFunction.h"
+#include "core/Vec.h"
 
 namespace br {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Rgb8Point {
   int index;  // entry of the 256-entry table: x = index / 255

@@ -6,6 +6,9 @@
 
 namespace br {
 
+// The one definition of pi (C++20 has std::numbers::pi; this keeps one spelling in the tree).
+constexpr double kPi = 3.14159265358979323846;
+
 struct Vec3 {
   double x = 0, y = 0, z = 0;
   double& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
