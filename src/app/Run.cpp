@@ -13,6 +13,7 @@
 #include "app/Progress.h"
 #include "app/RankThreads.h"
 #include "app/Verdict.h"
+#include "composite/Compositor.h"
 #include "core/Error.h"
 #include "core/ViewFile.h"
 #include "deliver/Background.h"
@@ -34,12 +35,11 @@ void parseSize(const std::string& s, int& w, int& h) {
   w = int(a), h = int(b);
 }
 
-template <typename T>
-void oneOf(const std::string& flag, const std::string& v, std::initializer_list<T> allowed) {
+void oneOf(const std::string& flag, const std::string& v, const std::vector<std::string>& allowed) {
   for (const auto& a : allowed)
     if (v == a) return;
   std::string list;
-  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   throw UsageError(flag + " must be one of " + list + ", not '" + v + "'");
 }
 
@@ -75,11 +75,10 @@ double median(std::vector<double> v) {
 
 void validate(Options& o) {
   parseSize(o.size, o.width, o.height);
-  oneOf(std::string("--simd"), o.simd, {"scalar", "native"});
+  oneOf("--simd", o.simd, {"scalar", "native"});
   o.render.simd = o.simd == "scalar" ? SimdMode::Scalar : SimdMode::Native;
-  oneOf(std::string("--compositor"), o.compositor,
-        {"auto", "direct-send", "binary-swap", "radix-k", "tree", "reduce"});
-  if (!o.io.empty()) oneOf(std::string("--io"), o.io, {"collective", "independent"});
+  oneOf("--compositor", o.compositor, compositorNames());
+  if (!o.io.empty()) oneOf("--io", o.io, {"collective", "independent"});
   o.scene.io = o.io == "independent" ? IoMode::Independent : IoMode::Collective;
   if (o.rendererName != "brickray")
     throw UsageError("--renderer " + o.rendererName +

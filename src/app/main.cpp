@@ -7,6 +7,7 @@
 #include "app/Launcher.h"
 #include "app/Options.h"
 #include "app/Verdict.h"
+#include "composite/Compositor.h"
 #include "composite/MpiCommunicator.h"
 #include "deliver/ImageCompare.h"
 #include "deliver/ImageFile.h"
@@ -39,7 +40,10 @@ void addCommon(CLI::App* c, br::Options& o) {
   c->add_option("--threads", o.threads, "threads per rank (default: all cores)");
   c->add_option("--bricks-per-rank", o.scene.bricksPerRank, "bricks per rank (k-d split)");
   c->add_option("--ghost", o.scene.ghost, "ghost layers per brick face");
-  c->add_option("--compositor", o.compositor, "direct-send|binary-swap|radix-k|tree|reduce|auto");
+  std::string compositors;  // the registry's names
+  for (const std::string& n : br::compositorNames())
+    compositors += (compositors.empty() ? "" : "|") + n;
+  c->add_option("--compositor", o.compositor, compositors);
   c->add_option("--renderer", o.rendererName, "renderer (brickray)");
   c->add_option("--simd", o.simd, "scalar|native");
   c->add_option("--ert", o.render.ert, "early ray termination opacity (1 disables)");

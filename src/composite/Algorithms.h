@@ -1,16 +1,14 @@
-// Factories of the compositors, one per algorithm file; Registry.cpp picks them by name.
+// The compositors the registry (Registry.cpp) hands out: one class that runs any entry of the
+// schedule registry (ScheduledCompositor.cpp) and auto, which chooses among those entries.
 #pragma once
 #include <memory>
 
 #include "composite/Compositor.h"
+#include "composite/Schedule.h"
 
 namespace br {
 
-std::unique_ptr<Compositor> makeDirectSend();
-std::unique_ptr<Compositor> makeBinarySwap();
-std::unique_ptr<Compositor> makeRadixK(int k = 8);
-std::unique_ptr<Compositor> makeTreeComposite();
-std::unique_ptr<Compositor> makeReduceComposite();
+std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry);
 std::unique_ptr<Compositor> makeAutoCompositor();
 
 }  // namespace br

@@ -1,7 +1,7 @@
 // auto: on first use measures the communicator's latency and bandwidth with ping-pongs between
 // rank pairs and the speed of blending sparse frames, then per frame picks the scheduled
 // algorithm that minimises the cost model of CostModel.h for P, the image size and the active
-// fraction of the partial images.
+// fraction of the partial images, and runs it as the registry's compositor of that name.
 #include <algorithm>
 #include <map>
 
@@ -77,13 +77,17 @@ class AutoCompositor final : public Compositor {
     const double f = pixels > 0 ? active / pixels : 0.0;
     const int root = positionsOf(order, P)[0];
     CompositorChoice c = chooseCompositor(P, width, height, f, costs_, root);
-    runSchedule(comm, scheduleByName(c.name, P, width, height, root), mine, order, rects, out);
+    std::unique_ptr<Compositor>& chosen = chosen_[c.name];
+    if (!chosen) chosen = makeScheduledCompositor(scheduleEntry(c.name));
+    chosen->composite(comm, mine, order, rects, width, height, out);
     return {c.name, c.reason};
   }
 
  private:
   bool measured_ = false;  // per instance, i.e. per rank: every rank measures on its first call
   CommCosts costs_;
+  // The compositors chosen so far, by name (each keeps its schedule across frames).
+  std::map<std::string, std::unique_ptr<Compositor>> chosen_;
 };
 
 }  // namespace

@@ -1,8 +1,7 @@
 // Binary swap for any P (IceT's bswap.c folding): the P - 2^m excess ranks first fold their whole
 // image into a neighbour in the order, then the 2^m remaining ranks run m rounds in which pairs
 // halve their common region, each keeping one half and sending the other.
-#include "composite/Algorithms.h"
-#include "composite/ScheduleRunner.h"
+#include "composite/Schedule.h"
 
 namespace br {
 
@@ -30,29 +29,6 @@ Schedule binarySwapSchedule(int ranks, int width, int height) {
   if (!radices.empty()) appendExchangeRounds(s, members, radices);
   finishSchedule(s);
   return s;
-}
-
-namespace {
-class BinarySwap final : public Compositor {
- public:
-  std::string name() const override { return "binary-swap"; }
-  CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                            const std::vector<int>& order, const std::vector<Rect>& rects,
-                            int width, int height, Image& out) override {
-    const int P = comm.size();
-    const Schedule& s =
-        cache_.get(P, width, height, 0, [&] { return binarySwapSchedule(P, width, height); });
-    runSchedule(comm, s, mine, order, rects, out);
-    return {name(), ""};
-  }
-
- private:
-  ScheduleCache cache_;
-};
-}  // namespace
-
-std::unique_ptr<Compositor> makeBinarySwap() {
-  return std::make_unique<BinarySwap>();
 }
 
 }  // namespace br

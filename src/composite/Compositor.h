@@ -1,6 +1,6 @@
-// Sort-last compositing between ranks: the interface every algorithm implements, chosen by
-// name from a registry (Registry.cpp), one algorithm per file (as IceT keeps bswap.c, radixk.c,
-// tree.c, direct.c apart).
+// Sort-last compositing between ranks: the compositor interface, chosen by name (Registry.cpp).
+// The algorithms differ only in their schedule, one file each (as IceT keeps bswap.c, radixk.c,
+// tree.c, direct.c apart); one class runs any of them, and auto chooses among them.
 #pragma once
 #include <memory>
 #include <string>
@@ -32,8 +32,9 @@ class Compositor {
                                     int width, int height, Image& out) = 0;
 };
 
-// "direct-send", "binary-swap", "radix-k", "tree", "reduce", "auto"; throws UsageError otherwise.
+// By name: an entry of the schedule registry (Schedule.h) or "auto"; UsageError otherwise.
 std::unique_ptr<Compositor> makeCompositor(const std::string& name);
+// The names makeCompositor takes: the schedule registry's, then "auto".
 std::vector<std::string> compositorNames();
 
 }  // namespace br

@@ -3,8 +3,7 @@
 // round; the owner blends what arrives in visibility order. P-1 messages in and out per rank.
 #include <numeric>
 
-#include "composite/Algorithms.h"
-#include "composite/ScheduleRunner.h"
+#include "composite/Schedule.h"
 
 namespace br {
 
@@ -17,29 +16,6 @@ Schedule directSendSchedule(int ranks, int width, int height) {
   }
   finishSchedule(s);
   return s;
-}
-
-namespace {
-class DirectSend final : public Compositor {
- public:
-  std::string name() const override { return "direct-send"; }
-  CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                            const std::vector<int>& order, const std::vector<Rect>& rects,
-                            int width, int height, Image& out) override {
-    const int P = comm.size();
-    const Schedule& s =
-        cache_.get(P, width, height, 0, [&] { return directSendSchedule(P, width, height); });
-    runSchedule(comm, s, mine, order, rects, out);
-    return {name(), ""};
-  }
-
- private:
-  ScheduleCache cache_;
-};
-}  // namespace
-
-std::unique_ptr<Compositor> makeDirectSend() {
-  return std::make_unique<DirectSend>();
 }
 
 }  // namespace br

@@ -6,8 +6,7 @@
 
 #include <numeric>
 
-#include "composite/Algorithms.h"
-#include "composite/ScheduleRunner.h"
+#include "composite/Schedule.h"
 #include "core/Error.h"
 
 namespace br {
@@ -53,31 +52,6 @@ Schedule radixKSchedule(int ranks, int width, int height, int k) {
   }
   finishSchedule(s);
   return s;
-}
-
-namespace {
-class RadixK final : public Compositor {
- public:
-  explicit RadixK(int k) : k_(k) {}
-  std::string name() const override { return "radix-k"; }
-  CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                            const std::vector<int>& order, const std::vector<Rect>& rects,
-                            int width, int height, Image& out) override {
-    const int P = comm.size();
-    const Schedule& s =
-        cache_.get(P, width, height, 0, [&] { return radixKSchedule(P, width, height, k_); });
-    runSchedule(comm, s, mine, order, rects, out);
-    return {name(), ""};
-  }
-
- private:
-  int k_;
-  ScheduleCache cache_;
-};
-}  // namespace
-
-std::unique_ptr<Compositor> makeRadixK(int k) {
-  return std::make_unique<RadixK>(k);
 }
 
 }  // namespace br

@@ -1,8 +1,7 @@
 // Reduce (IceT's serial/"reduce" end case): every rank sends its partial image to one root,
 // which blends all of them in visibility order. The root is rank 0's position, so no gather
 // follows. P-1 messages into one rank: the baseline the others must beat.
-#include "composite/Algorithms.h"
-#include "composite/ScheduleRunner.h"
+#include "composite/Schedule.h"
 #include "core/Error.h"
 
 namespace br {
@@ -24,30 +23,6 @@ Schedule reduceSchedule(int ranks, int width, int height, int root) {
   }
   finishSchedule(s);
   return s;
-}
-
-namespace {
-class ReduceComposite final : public Compositor {
- public:
-  std::string name() const override { return "reduce"; }
-  CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                            const std::vector<int>& order, const std::vector<Rect>& rects,
-                            int width, int height, Image& out) override {
-    const int P = comm.size();
-    const int root = positionsOf(order, P)[0];
-    const Schedule& s =
-        cache_.get(P, width, height, root, [&] { return reduceSchedule(P, width, height, root); });
-    runSchedule(comm, s, mine, order, rects, out);
-    return {name(), ""};
-  }
-
- private:
-  ScheduleCache cache_;
-};
-}  // namespace
-
-std::unique_ptr<Compositor> makeReduceComposite() {
-  return std::make_unique<ReduceComposite>();
 }
 
 }  // namespace br

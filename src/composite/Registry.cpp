@@ -1,24 +1,39 @@
-// The compositors by name (as IceT's select.c picks its strategies) and their schedules.
+// The compositors by name (as IceT's select.c picks its strategies): the schedule registry,
+// one entry per algorithm file, and "auto", which chooses among its entries per frame.
 #include "composite/Algorithms.h"
-#include "composite/Schedule.h"
 #include "core/Error.h"
 
 namespace br {
 
-const std::vector<std::string>& scheduledAlgorithms() {
-  static const std::vector<std::string> names = {"direct-send", "binary-swap", "radix-k", "tree",
-                                                 "reduce"};
-  return names;
+const std::vector<ScheduleEntry>& scheduleRegistry() {
+  static const std::vector<ScheduleEntry> entries = {
+      {"direct-send", [](int P, int W, int H, int) { return directSendSchedule(P, W, H); }, false},
+      {"binary-swap", [](int P, int W, int H, int) { return binarySwapSchedule(P, W, H); }, false},
+      {"radix-k", [](int P, int W, int H, int) { return radixKSchedule(P, W, H); }, false},
+      {"tree", [](int P, int W, int H, int) { return treeSchedule(P, W, H); }, false},
+      {"reduce", [](int P, int W, int H, int root) { return reduceSchedule(P, W, H, root); }, true},
+  };
+  return entries;
+}
+
+const ScheduleEntry& scheduleEntry(const std::string& name) {
+  for (const ScheduleEntry& e : scheduleRegistry())
+    if (name == e.name) return e;
+  throw InternalError("no schedule named '" + name + "'");
 }
 
 Schedule scheduleByName(const std::string& name, int ranks, int width, int height,
                         int rank0Position) {
-  if (name == "direct-send") return directSendSchedule(ranks, width, height);
-  if (name == "binary-swap") return binarySwapSchedule(ranks, width, height);
-  if (name == "radix-k") return radixKSchedule(ranks, width, height);
-  if (name == "tree") return treeSchedule(ranks, width, height);
-  if (name == "reduce") return reduceSchedule(ranks, width, height, rank0Position);
-  throw InternalError("no schedule named '" + name + "'");
+  return scheduleEntry(name).build(ranks, width, height, rank0Position);
+}
+
+const std::vector<std::string>& scheduledAlgorithms() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const ScheduleEntry& e : scheduleRegistry()) n.push_back(e.name);
+    return n;
+  }();
+  return names;
 }
 
 std::vector<std::string> compositorNames() {
@@ -28,12 +43,9 @@ std::vector<std::string> compositorNames() {
 }
 
 std::unique_ptr<Compositor> makeCompositor(const std::string& name) {
-  if (name == "direct-send") return makeDirectSend();
-  if (name == "binary-swap") return makeBinarySwap();
-  if (name == "radix-k") return makeRadixK();
-  if (name == "tree") return makeTreeComposite();
-  if (name == "reduce") return makeReduceComposite();
   if (name == "auto") return makeAutoCompositor();
+  for (const ScheduleEntry& e : scheduleRegistry())
+    if (name == e.name) return makeScheduledCompositor(e);
   std::string all;
   for (const std::string& n : compositorNames()) all += (all.empty() ? "" : ", ") + n;
   throw UsageError("unknown compositor '" + name + "'; expected one of " + all + ".");

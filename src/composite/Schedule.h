@@ -62,10 +62,22 @@ Schedule treeSchedule(int ranks, int width, int height);
 // Everything goes to position `root` (the executor picks rank 0's position: no final gather).
 Schedule reduceSchedule(int ranks, int width, int height, int root);
 
-// By compositor name (not "auto"); rank0Position is where rank 0 sits in the order.
+// The schedule registry (Registry.cpp): every scheduled algorithm, in the order auto breaks
+// ties. One compositor class runs any entry (makeCompositor); the entries differ only in `build`.
+struct ScheduleEntry {
+  const char* name;
+  // The schedule for `ranks` positions and a width x height image; rank0Position is where rank 0
+  // sits in the visibility order, which only reduce uses (it roots there: no final gather).
+  Schedule (*build)(int ranks, int width, int height, int rank0Position);
+  bool usesRank0Position;  // false: the schedule is the same for every rank0Position
+};
+const std::vector<ScheduleEntry>& scheduleRegistry();
+// The entry called `name` (not "auto"); InternalError for any other name.
+const ScheduleEntry& scheduleEntry(const std::string& name);
+// scheduleEntry(name).build(...).
 Schedule scheduleByName(const std::string& name, int ranks, int width, int height,
                         int rank0Position);
-// The names scheduleByName knows, in the order auto breaks ties.
+// The registry's names, in its order.
 const std::vector<std::string>& scheduledAlgorithms();
 
 }  // namespace br

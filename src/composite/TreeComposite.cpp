@@ -1,8 +1,7 @@
 // Binary tree reduction (IceT's tree.c): in round i, position p (a multiple of 2^(i+1)) takes
 // the whole image of position p + 2^i, which lies behind it; after ceil(log2 P) rounds position
 // 0 holds everything. Few messages, but whole images in every round.
-#include "composite/Algorithms.h"
-#include "composite/ScheduleRunner.h"
+#include "composite/Schedule.h"
 
 namespace br {
 
@@ -21,29 +20,6 @@ Schedule treeSchedule(int ranks, int width, int height) {
   }
   finishSchedule(s);
   return s;
-}
-
-namespace {
-class TreeComposite final : public Compositor {
- public:
-  std::string name() const override { return "tree"; }
-  CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                            const std::vector<int>& order, const std::vector<Rect>& rects,
-                            int width, int height, Image& out) override {
-    const int P = comm.size();
-    const Schedule& s =
-        cache_.get(P, width, height, 0, [&] { return treeSchedule(P, width, height); });
-    runSchedule(comm, s, mine, order, rects, out);
-    return {name(), ""};
-  }
-
- private:
-  ScheduleCache cache_;
-};
-}  // namespace
-
-std::unique_ptr<Compositor> makeTreeComposite() {
-  return std::make_unique<TreeComposite>();
 }
 
 }  // namespace br

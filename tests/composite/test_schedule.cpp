@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "ScheduleCheck.h"
+#include "core/Error.h"
 
 namespace br {
 namespace {
@@ -105,6 +106,47 @@ TEST(Schedule, RadixKWithOtherTargets) {
   for (int k : {2, 3, 4, 16})
     for (int P : {1, 6, 12, 17, 30, 64})
       EXPECT_EQ(checkSchedule(radixKSchedule(P, 13, 11, k)), "") << "k=" << k << " P=" << P;
+}
+
+// The compositor caches a schedule across frames keyed on rank 0's position only for entries
+// that use it; every other entry must build the same schedule wherever rank 0 sits.
+std::string scheduleText(const Schedule& s) {
+  auto rect = [](const Rect& r) {
+    return std::to_string(r.x0) + "," + std::to_string(r.y0) + "," + std::to_string(r.x1) + "," +
+           std::to_string(r.y1) + ";";
+  };
+  std::string t;
+  for (const Round& r : s.rounds) {
+    for (const Transfer& x : r.transfers)
+      t += std::to_string(x.from) + ">" + std::to_string(x.to) + (x.inFront ? "f" : "b") +
+           rect(x.region);
+    t += "|";
+    for (const Rect& k : r.keep) t += rect(k);
+    t += "\n";
+  }
+  for (const Rect& o : s.owned) t += rect(o);
+  return t;
+}
+
+TEST(ScheduleRegistry, OnlyEntriesThatSayTheyUseRank0PositionDependOnIt) {
+  for (const ScheduleEntry& e : scheduleRegistry()) {
+    bool differs = false;
+    for (int P : {2, 5, 8})
+      for (int r = 1; r < P; ++r)
+        differs =
+            differs || scheduleText(e.build(P, 13, 11, 0)) != scheduleText(e.build(P, 13, 11, r));
+    EXPECT_EQ(differs, e.usesRank0Position) << e.name;
+  }
+  EXPECT_TRUE(scheduleEntry("reduce").usesRank0Position);  // it roots at rank 0's position
+}
+
+TEST(ScheduleRegistry, NamesComeFromTheEntries) {
+  ASSERT_EQ(scheduledAlgorithms().size(), scheduleRegistry().size());
+  for (size_t i = 0; i < scheduleRegistry().size(); ++i) {
+    EXPECT_EQ(scheduledAlgorithms()[i], scheduleRegistry()[i].name);
+    EXPECT_EQ(&scheduleEntry(scheduledAlgorithms()[i]), &scheduleRegistry()[i]);
+  }
+  EXPECT_THROW(scheduleEntry("auto"), InternalError);
 }
 
 TEST(Schedule, EmptyImageHasNothingToSend) {

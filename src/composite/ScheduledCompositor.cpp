@@ -1,0 +1,35 @@
+// The one compositor over the schedule registry: it builds its entry's schedule (cached while P,
+// the image size and, for entries that use it, rank 0's position stay the same) and runs it.
+#include "composite/Algorithms.h"
+#include "composite/ScheduleRunner.h"
+
+namespace br {
+namespace {
+
+class ScheduledCompositor final : public Compositor {
+ public:
+  explicit ScheduledCompositor(const ScheduleEntry& entry) : entry_(entry) {}
+  std::string name() const override { return entry_.name; }
+  CompositeReport composite(Communicator& comm, const PartialImage& mine,
+                            const std::vector<int>& order, const std::vector<Rect>& rects,
+                            int width, int height, Image& out) override {
+    const int P = comm.size();
+    const int root = entry_.usesRank0Position ? positionsOf(order, P)[0] : 0;
+    const Schedule& s =
+        cache_.get(P, width, height, root, [&] { return entry_.build(P, width, height, root); });
+    runSchedule(comm, s, mine, order, rects, out);
+    return {name(), ""};
+  }
+
+ private:
+  const ScheduleEntry& entry_;  // an entry of scheduleRegistry(), which lives for the program
+  ScheduleCache cache_;
+};
+
+}  // namespace
+
+std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry) {
+  return std::make_unique<ScheduledCompositor>(entry);
+}
+
+}  // namespace br
