@@ -70,10 +70,6 @@ void MpiCommunicator::flush() {
   pending_.clear();
 }
 
-void MpiCommunicator::barrier() {
-  MPI_Barrier(comm_);
-}
-
 MpiSession::MpiSession(int* argc, char*** argv) {
   MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided_);
 }

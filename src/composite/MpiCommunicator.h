@@ -24,7 +24,6 @@ class MpiCommunicator final : public Communicator {
   void send(int to, int tag, Bytes message) override;
   Bytes recv(int from, int tag) override;
   void flush() override;
-  void barrier() override;
   const void* mpiComm() const override { return &comm_; }
 
  private:

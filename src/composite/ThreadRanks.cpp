@@ -81,10 +81,6 @@ class ThreadRank final : public Communicator {
     return b;
   }
   void flush() override {}
-  void barrier() override {
-    std::unique_lock<std::mutex> lk(w_.m);
-    w_.barrier(lk);
-  }
 
  private:
   void reduce(double* v, int n, int op) {

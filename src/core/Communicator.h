@@ -32,7 +32,6 @@ class Communicator {
   virtual Bytes recv(int from, int tag) = 0;
   // Completes this rank's outstanding sends (their buffers may be released after it).
   virtual void flush() = 0;
-  virtual void barrier() = 0;
   // Bytes this rank has passed to send() since construction (compositing traffic in stats).
   uint64_t bytesSent() const { return bytesSent_; }
   // The MPI_Comm this communicator wraps (a pointer to it), or null when it is not MPI: the
@@ -54,7 +53,6 @@ class SingleProcess final : public Communicator {
   void send(int to, int tag, Bytes message) override;
   Bytes recv(int from, int tag) override;
   void flush() override {}
-  void barrier() override {}
 
  private:
   std::vector<std::pair<int, Bytes>> self_;  // messages to itself, by tag, in order

@@ -40,7 +40,6 @@ struct Brick {
   double minValue = 0, maxValue = 0;  // physical range of the stored values, NaN excluded
   bool hasValues = false;             // false when every stored value is NaN
 
-  Vec3i storedSize() const { return stored.size(); }
   const std::byte* voxels() const { return data.data(); }
   void allocate() { data.assign(size_t(stored.count()) * scalarSize(type) + kPad, std::byte{0}); }
 };

@@ -18,14 +18,10 @@ namespace br {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-#if HWY_TARGET == HWY_SCALAR
-constexpr bool kPairGathers = true;
-template <class D, class VI>
-HWY_INLINE void GatherPairs(D, const float*, VI, hn::Vec<D>&, hn::Vec<D>&) {}
-#else
-constexpr bool kPairGathers = true;
+#if HWY_TARGET != HWY_SCALAR
 // Gathers two adjacent floats per lane with one 64-bit load each (half as many gathered
-// elements as two 32-bit gathers); `bytes` are byte offsets of the first float.
+// elements as two 32-bit gathers); `bytes` are byte offsets of the first float. Callers use it
+// for vectors of 4 lanes or more only, so the 1-lane target has none.
 template <class D, class VI>
 HWY_INLINE void GatherPairs(D d, const float* base, VI bytes, hn::Vec<D>& first,
                             hn::Vec<D>& second) {
@@ -66,7 +62,7 @@ HWY_INLINE void LoadPair(D d, const void* base, VI off, hn::Vec<D>& v0, hn::Vec<
     v0 = hn::ConvertTo(d, a);
     v1 = hn::ConvertTo(d, c);
   } else if constexpr (std::is_same_v<T, float>) {
-    if constexpr (kPairGathers && hn::MaxLanes(d) >= 4) {
+    if constexpr (hn::MaxLanes(d) >= 4) {
       GatherPairs(d, static_cast<const float*>(base), hn::ShiftLeft<2>(off), v0, v1);
     } else {
       const auto* bf = static_cast<const float*>(base);
@@ -152,7 +148,7 @@ HWY_INLINE void Classify(D d, const MarchParams& p, int64_t k0, double phi, cons
   auto i4 = hn::ShiftLeft<2>(idx);
   const float* tb = p.table;
   V ch[4];
-  if constexpr (kPairGathers && hn::MaxLanes(d) >= 4) {
+  if constexpr (hn::MaxLanes(d) >= 4) {
     // Entries j and j+1 as (r,g) and (b,a) pairs: four 64-bit gathers of pairs.
     auto b = hn::ShiftLeft<2>(i4);
     V e0[4], e1[4];
@@ -175,7 +171,8 @@ HWY_INLINE void Classify(D d, const MarchParams& p, int64_t k0, double phi, cons
   }
   if constexpr (kShade) {
     // Gradient by central differences one value apart, in world units; Blinn-Phong with a
-    // headlight (light and view along -ray direction), two-sided.
+    // headlight (light and view along -ray direction), two-sided, with VisIt's default specular
+    // coefficient 0, so ambient plus diffuse (no option sets specular).
     const V one = hn::Set(d, 1.0f);
     V gx = hn::Mul(
         hn::Sub(Sample<T>(d, p, hn::Add(x, one), y, z), Sample<T>(d, p, hn::Sub(x, one), y, z)),
@@ -195,14 +192,7 @@ HWY_INLINE void Classify(D d, const MarchParams& p, int64_t k0, double phi, cons
         inv);
     ndl = hn::IfThenElse(flat, one, hn::Abs(ndl));
     V lit = hn::MulAdd(hn::Set(d, p.diffuse), ndl, hn::Set(d, p.ambient));
-    V spec = hn::Zero(d);
-    if (p.specular > 0) {
-      HWY_ALIGN float s[hn::MaxLanes(d)];
-      hn::Store(ndl, d, s);
-      for (size_t i = 0; i < hn::Lanes(d); ++i) s[i] = p.specular * std::pow(s[i], p.specularPower);
-      spec = hn::Mul(hn::Load(d, s), ch[3]);
-    }
-    for (int c = 0; c < 3; ++c) ch[c] = hn::MulAdd(ch[c], lit, spec);
+    for (int c = 0; c < 3; ++c) ch[c] = hn::Mul(ch[c], lit);
   }
   hn::Store(ch[0], d, run.r + at);
   hn::Store(ch[1], d, run.g + at);

@@ -44,7 +44,7 @@ struct MarchParams {
   bool shade = false;
   bool jitter = false;
   bool localLattice = false;
-  float ambient = 0.4f, diffuse = 0.75f, specular = 0.0f, specularPower = 15.0f;
+  float ambient = 0.4f, diffuse = 0.75f;
 };
 
 struct MarchStats {

@@ -107,8 +107,7 @@ MarchStats renderBrick(const Brick& b, const MacrocellGrid* cells, const VolumeI
   p.shade = s.shade;
   p.jitter = s.jitter;
   p.localLattice = s.localLattice;
-  p.ambient = s.ambient, p.diffuse = s.diffuse, p.specular = s.specular;
-  p.specularPower = s.specularPower;
+  p.ambient = s.ambient, p.diffuse = s.diffuse;
 
   constexpr int kTile = 16;
   const Rect R = out.rect;

@@ -13,8 +13,8 @@ struct RenderSettings {
   bool jitter = false;    // per-pixel lattice offset phi from a hash of the pixel
   bool skipEmpty = true;  // macrocell empty-space skipping (never changes the image)
   SimdMode simd = SimdMode::Native;
-  // Lighting (VisIt's defaults), used when shade is on.
-  float ambient = 0.4f, diffuse = 0.75f, specular = 0.0f, specularPower = 15.0f;
+  // Lighting (VisIt's defaults), used when shade is on; specular is VisIt's default 0.
+  float ambient = 0.4f, diffuse = 0.75f;
   // Testing only: sample each brick from its own entry point instead of the global lattice.
   // This is the seam the global lattice exists to prevent; the negative test uses it.
   bool localLattice = false;
