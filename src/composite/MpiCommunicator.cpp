@@ -1,6 +1,7 @@
 #include "composite/MpiCommunicator.h"
 
 #ifdef BRICKRAY_HAVE_MPI
+#include <algorithm>
 #include <climits>
 
 #include "core/Error.h"
@@ -26,17 +27,19 @@ void MpiCommunicator::allreduceSum(double* v, int n) {
   MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, comm_);
 }
 
-bool MpiCommunicator::anyFailed(bool failed, std::string& message) {
-  // The lowest failing rank speaks for all: MIN over (failed ? rank : size), then it
-  // broadcasts its message.
-  int me = failed ? rank_ : size_, first = size_;
+Verdict MpiCommunicator::firstFailure(const Verdict& mine) {
+  // The lowest failing rank speaks for all: MIN over (failed ? rank : size), then it broadcasts
+  // its verdict as encodeVerdict's frame (version, kind, length, message), size first.
+  int me = mine.failed() ? rank_ : size_, first = size_;
   MPI_Allreduce(&me, &first, 1, MPI_INT, MPI_MIN, comm_);
-  if (first == size_) return false;
-  int len = rank_ == first ? int(message.size()) : 0;
+  if (first == size_) return {};
+  Bytes frame;
+  if (rank_ == first) frame = encodeVerdict(mine);
+  int len = int(std::min<size_t>(frame.size(), INT_MAX));
   MPI_Bcast(&len, 1, MPI_INT, first, comm_);
-  message.resize(size_t(len));
-  MPI_Bcast(message.data(), len, MPI_CHAR, first, comm_);
-  return true;
+  frame.resize(size_t(len));
+  MPI_Bcast(frame.data(), len, MPI_BYTE, first, comm_);
+  return decodeVerdict(frame);
 }
 
 void MpiCommunicator::send(int to, int tag, Bytes message) {

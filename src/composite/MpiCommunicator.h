@@ -20,7 +20,7 @@ class MpiCommunicator final : public Communicator {
   void allreduceMax(double* v, int n) override;
   void allreduceMin(double* v, int n) override;
   void allreduceSum(double* v, int n) override;
-  bool anyFailed(bool failed, std::string& message) override;
+  Verdict firstFailure(const Verdict& mine) override;
   void send(int to, int tag, Bytes message) override;
   Bytes recv(int from, int tag) override;
   void flush() override;

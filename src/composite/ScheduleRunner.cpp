@@ -17,7 +17,7 @@ std::string str(const Rect& r) {
   return b;
 }
 
-// Local argument checks, agreed through anyFailed so that a bad rank fails every rank.
+// Local argument checks, agreed through firstFailure so that a bad rank fails every rank.
 void agreeArguments(Communicator& comm, const Schedule& s, const PartialImage& mine,
                     const std::vector<Rect>& rects, const Image& out) {
   std::string msg;
@@ -32,7 +32,9 @@ void agreeArguments(Communicator& comm, const Schedule& s, const PartialImage& m
                                 out.rgba.size() != size_t(s.width) * size_t(s.height) * 4))
     msg = "the output image is " + std::to_string(out.width) + "x" + std::to_string(out.height) +
           ", not " + std::to_string(s.width) + "x" + std::to_string(s.height);
-  if (comm.anyFailed(!msg.empty(), msg)) throw InternalError("composite: " + msg);
+  const Verdict v =
+      comm.firstFailure(msg.empty() ? Verdict{} : Verdict{Verdict::Kind::Internal, msg});
+  if (v.failed()) throw InternalError("composite: " + v.message);
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ std::vector<int> positionsOf(const std::vector<int>& order, int ranks);
 
 // Collective. Runs `s` (s.ranks == comm.size()) on this rank's partial image and gathers the
 // final regions into `out` on rank 0 (width x height, transparent on entry). Checks the
-// arguments first and, through anyFailed, throws the same error on every rank if any is wrong.
+// arguments first and, through firstFailure, throws the same error on every rank if any is wrong.
 // Ownership: `mine` is only read; every frame sent is owned by comm until delivered; the rank's
 // working buffer lives only inside this call.
 void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine,

@@ -18,7 +18,7 @@ namespace {
 // State shared by the ranks. Mailboxes are keyed by (from, to, tag); one mutex guards all of
 // it (tests, not speed). Collectives use a generation-counted barrier over per-rank slots.
 struct World {
-  explicit World(int n) : size(n), slots(size_t(n)), flags(size_t(n)), msgs(size_t(n)) {}
+  explicit World(int n) : size(n), slots(size_t(n)), verdicts(size_t(n)) {}
   int size;
   std::mutex m;
   std::condition_variable cv;
@@ -26,8 +26,7 @@ struct World {
   int arrived = 0;
   uint64_t generation = 0;
   std::vector<std::vector<double>> slots;
-  std::vector<int> flags;
-  std::vector<std::string> msgs;
+  std::vector<Bytes> verdicts;  // per rank: its encoded verdict, empty when it did not fail
 
   void barrier(std::unique_lock<std::mutex>& lk) {
     uint64_t g = generation;
@@ -49,16 +48,16 @@ class ThreadRank final : public Communicator {
   void allreduceMax(double* v, int n) override { reduce(v, n, 0); }
   void allreduceMin(double* v, int n) override { reduce(v, n, 1); }
   void allreduceSum(double* v, int n) override { reduce(v, n, 2); }
-  bool anyFailed(bool failed, std::string& message) override {
+  Verdict firstFailure(const Verdict& mine) override {
+    // Verdicts pass as encodeVerdict's frames, as over MPI, so the tests cover the wire format.
     std::unique_lock<std::mutex> lk(w_.m);
-    w_.flags[size_t(rank_)] = failed;
-    w_.msgs[size_t(rank_)] = message;
+    w_.verdicts[size_t(rank_)] = mine.failed() ? encodeVerdict(mine) : Bytes{};
     w_.barrier(lk);
-    bool any = false;
-    for (int r = 0; r < w_.size && !any; ++r)
-      if (w_.flags[size_t(r)]) any = true, message = w_.msgs[size_t(r)];
+    Verdict first;
+    for (int r = 0; r < w_.size && !first.failed(); ++r)
+      if (!w_.verdicts[size_t(r)].empty()) first = decodeVerdict(w_.verdicts[size_t(r)]);
     w_.barrier(lk);  // nobody overwrites the slots before everyone has read them
-    return any;
+    return first;
   }
   void send(int to, int tag, Bytes message) override {
     BR_CHECK(to >= 0 && to < w_.size);

@@ -10,7 +10,7 @@ namespace br {
 
 // Runs fn(comm) on `ranks` threads, each with its own rank's communicator, and waits for all.
 // An exception on any rank is rethrown here after every thread ended; a rank that throws
-// while others wait in a collective would hang them, so fn must reach verdicts with anyFailed.
+// while others wait in a collective would hang them, so fn must reach verdicts with firstFailure.
 void runThreadRanks(int ranks, const std::function<void(Communicator&)>& fn);
 
 }  // namespace br

@@ -11,6 +11,21 @@ namespace br {
 
 using Bytes = std::vector<std::byte>;
 
+// What one rank concluded from a step that may fail on some ranks only: all well, or the kind of
+// error (the exception it becomes on every rank, hence the exit status) and its one sentence.
+struct Verdict {
+  enum class Kind : uint8_t { Ok = 0, Usage = 1, Input = 2, Output = 3, Internal = 4 };
+  Kind kind = Kind::Ok;
+  std::string message;
+  bool failed() const { return kind != Kind::Ok; }
+};
+
+// A verdict on the wire between ranks: a version byte, the kind byte, the message length (4 bytes,
+// little-endian) and the message. The kind travels in its own byte, never folded into the text;
+// decodeVerdict throws InternalError on another version, an unknown kind or a wrong length.
+Bytes encodeVerdict(const Verdict& v);
+Verdict decodeVerdict(const Bytes& frame);
+
 class Communicator {
  public:
   virtual ~Communicator() = default;
@@ -21,10 +36,10 @@ class Communicator {
   virtual void allreduceMax(double* v, int n) = 0;
   virtual void allreduceMin(double* v, int n) = 0;
   virtual void allreduceSum(double* v, int n) = 0;
-  // Collective: true on every rank when any rank passed failed = true; `message` becomes the
-  // message of the lowest failing rank on every rank. This is how all ranks reach one verdict
-  // before the next collective, so one rank's bad brick never hangs the job.
-  virtual bool anyFailed(bool failed, std::string& message) = 0;
+  // Collective: the verdict of the lowest failing rank, on every rank (Kind::Ok when none
+  // failed). This is how all ranks reach one verdict before the next collective, so one rank's
+  // bad brick never hangs the job.
+  virtual Verdict firstFailure(const Verdict& mine) = 0;
   // Point to point. send() never waits for the receiver: the message is owned by the
   // communicator until delivered. recv() blocks until the message from `from` with `tag`
   // arrives; messages between one pair with one tag arrive in the order sent.
@@ -49,7 +64,7 @@ class SingleProcess final : public Communicator {
   void allreduceMax(double*, int) override {}
   void allreduceMin(double*, int) override {}
   void allreduceSum(double*, int) override {}
-  bool anyFailed(bool failed, std::string&) override { return failed; }
+  Verdict firstFailure(const Verdict& mine) override { return mine; }
   void send(int to, int tag, Bytes message) override;
   Bytes recv(int from, int tag) override;
   void flush() override {}

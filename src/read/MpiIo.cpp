@@ -98,10 +98,12 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
   if (rc != MPI_SUCCESS)
     error = "'" + path + "' cannot be opened for MPI-IO: " + mpiMessage(rc) + ".";
   // Opening is collective but may fail on some ranks only: agree, so none reads alone.
-  if (io.comm->anyFailed(!error.empty(), error)) {
+  const Verdict opened =
+      io.comm->firstFailure(error.empty() ? Verdict{} : Verdict{Verdict::Kind::Input, error});
+  if (opened.failed()) {
     if (fh != MPI_FILE_NULL) MPI_File_close(&fh);
     MPI_Info_free(&info);
-    throw InputError(error);
+    throw InputError(opened.message);
   }
 
   MPI_Datatype value;

@@ -12,6 +12,7 @@ expect_fail() {  # name, then brickray arguments
   local name=$1; shift
   timeout 60 mpirun --oversubscribe --allow-run-as-root -np 3 "$BR" "$@" >out.txt 2>err.txt
   local rc=$?
+  last_rc=$rc
   local lines
   lines=$(grep -c "^brickray: " err.txt)
   if [ $rc -eq 124 ]; then fails=$((fails + 1)); echo "FAIL $name: hung (killed after 60 s)"
@@ -30,6 +31,11 @@ expect_fail "bad option value" render builtin:marschner-lobb:16 --size 0x0 --out
 expect_fail "unknown compositor" render builtin:marschner-lobb:16 --compositor bogus --out x.png
 expect_fail "more ranks than cells" render builtin:marschner-lobb:2 --bricks-per-rank 1 --out x.png
 expect_fail "unwritable output" render builtin:marschner-lobb:16 --size 16x16 --out /nonexistent/x.png
+# The kind of error crosses ranks with the verdict: rank 0 alone checks the output name, and
+# every rank must exit with the usage status 2 (mpirun reports the first rank to exit non-zero,
+# often not rank 0, so a kind lost on the way shows as status 1).
+expect_fail "output name of an unknown format" render builtin:marschner-lobb:16 --size 16x16 --out x.tiff
+[ "$last_rc" = 2 ] || { fails=$((fails + 1)); echo "FAIL output name of an unknown format: exit status $last_rc, not 2"; }
 # The readers of issue 4: each refusal reaches every rank as one verdict.
 head -c 100 /dev/zero >short.raw
 printf 'NRRD0004\ntype: float\ndimension: 3\nsizes: 8 8 8\nencoding: bzip2\nendian: little\n\nxx' >bz.nrrd
