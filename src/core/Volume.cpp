@@ -7,21 +7,7 @@
 namespace br {
 
 size_t scalarSize(ScalarType t) {
-  switch (t) {
-    case ScalarType::UInt8:
-    case ScalarType::Int8:
-      return 1;
-    case ScalarType::UInt16:
-    case ScalarType::Int16:
-      return 2;
-    case ScalarType::UInt32:
-    case ScalarType::Int32:
-    case ScalarType::Float32:
-      return 4;
-    case ScalarType::Float64:
-      return 8;
-  }
-  return 0;
+  return visitScalarType(t, [](auto v) { return sizeof(v); });
 }
 
 const char* scalarName(ScalarType t) {

@@ -325,24 +325,13 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
 
 template <class D>
 void Dispatch(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
-#define BR_CASE(E, T)                            \
-  case ScalarType::E:                            \
-    if (p.shade)                                 \
-      MarchTileT<T, true>(d, p, tile, out, st);  \
-    else                                         \
-      MarchTileT<T, false>(d, p, tile, out, st); \
-    break;
-  switch (p.type) {
-    BR_CASE(UInt8, uint8_t)
-    BR_CASE(Int8, int8_t)
-    BR_CASE(UInt16, uint16_t)
-    BR_CASE(Int16, int16_t)
-    BR_CASE(UInt32, uint32_t)
-    BR_CASE(Int32, int32_t)
-    BR_CASE(Float32, float)
-    BR_CASE(Float64, double)
-  }
-#undef BR_CASE
+  visitScalarType(p.type, [&](auto value) {
+    using T = decltype(value);
+    if (p.shade)
+      MarchTileT<T, true>(d, p, tile, out, st);
+    else
+      MarchTileT<T, false>(d, p, tile, out, st);
+  });
 }
 
 void MarchTileNative(const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
