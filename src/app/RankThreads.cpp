@@ -9,10 +9,11 @@
 #include <set>
 #include <thread>
 
+#include "core/Clock.h"
+
 namespace br {
 
 int threadsAtOnce(int n, std::chrono::milliseconds wait) {
-  using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + wait;
   std::atomic<int> arrived{0};
   std::mutex m;
