@@ -1,5 +1,5 @@
 #!/usr/bin/env pvpython
-"""ParaView/VTK CPU ray-cast baseline for brickray's bench protocol (DESIGN.md section 7).
+"""ParaView/VTK CPU ray-cast baseline for brickray's bench protocol (docs/design.md §7).
 
 Renders the Marschner-Lobb signal (256^3 float32 on [-1,1]^3, f_M = 6, alpha = 0.25, the same
 function as brickray's builtin:marschner-lobb) with vtkFixedPointVolumeRayCastMapper, the CPU

@@ -178,7 +178,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   f.times.total = secondsSince(tFrame);
 
   if (distributed) {
-    // Per stage, the slowest rank (DESIGN.md section 7); samples summed over ranks.
+    // Per stage, the slowest rank (docs/design.md §7); samples summed over ranks.
     double m[5] = {f.times.metadata, f.times.overhead, f.times.render, f.times.composite,
                    f.times.total};
     comm.allreduceMax(m, 5);

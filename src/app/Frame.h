@@ -1,5 +1,5 @@
-// One frame top to bottom: read (once), render, composite, with the stage timers of DESIGN.md
-// section 7. Start reading the code here.
+// One frame top to bottom: read (once), render, composite, with the stage timers of docs/design.md
+// §7. Start reading the code here.
 #pragma once
 #include <cstdint>
 #include <memory>

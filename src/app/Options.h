@@ -1,4 +1,4 @@
-// Parsed command-line options shared by render and bench (DESIGN.md section 6).
+// Parsed command-line options shared by render and bench (docs/design.md §6).
 #pragma once
 #include <array>
 #include <optional>

@@ -1,5 +1,5 @@
 // render and bench: option checks, the view, the frame loop of the benchmark protocol
-// (DESIGN.md section 7) and delivery of the image and the stats file.
+// (docs/design.md §7) and delivery of the image and the stats file.
 #include <tbb/info.h>
 
 #include <algorithm>

@@ -53,7 +53,7 @@ void appendExchangeRounds(Schedule& s, const std::vector<int>& members,
 // Sets s.owned from the last round (or the whole image for every position when none ran).
 void finishSchedule(Schedule& s);
 
-// The algorithms (one file each; DESIGN.md section 5).
+// The algorithms (one file each; docs/design.md §5).
 Schedule directSendSchedule(int ranks, int width, int height);
 Schedule binarySwapSchedule(int ranks, int width, int height);
 std::vector<int> radixKFactors(int ranks, int k = 8);

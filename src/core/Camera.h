@@ -1,4 +1,4 @@
-// VisIt's View3D attributes and the Camera the ray caster uses (DESIGN.md section 3).
+// VisIt's View3D attributes and the Camera the ray caster uses (docs/design.md §3).
 #pragma once
 #include <string>
 

@@ -1,5 +1,5 @@
-// The transfer function: a 1024-entry RGBA table over the value range [lo, hi] (DESIGN.md section
-// 4).
+// The transfer function: a 1024-entry RGBA table over the value range [lo, hi] (docs/design.md
+// §4).
 #pragma once
 #include <array>
 #include <string>

@@ -1,4 +1,4 @@
-// View files: a View3D as JSON with exactly VisIt's View3D attribute names (DESIGN.md section 3).
+// View files: a View3D as JSON with exactly VisIt's View3D attribute names (docs/design.md §3).
 #pragma once
 #include <string>
 

@@ -1,4 +1,4 @@
-// The --stats JSON file of DESIGN.md section 7.
+// The --stats JSON file of docs/design.md §7.
 #pragma once
 #include <cstdint>
 #include <string>

@@ -1,6 +1,6 @@
 # Inputs that must work, end to end: the four real volumes render and `info` reports what their
 # README says; awkward but valid volumes (all NaN, constant, one voxel thick, every value type,
-# big-endian) render with exit 0; the stats file carries every key of DESIGN.md section 7.
+# big-endian) render with exit 0; the stats file carries every key of docs/design.md §7.
 # Usage: bash cli_inputs_ok.sh BRICKRAY DATA_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 br_init "$@"
@@ -167,8 +167,8 @@ for k in ['first_frame_s', 'mean_frame_s', 'median_frame_s', 'fps', 'samples_per
     if not (isinstance(s[k], (int, float)) and s[k] > 0): wrong.append('%s is %r, not positive' % (k, s[k]))
 if wrong: print('; '.join(wrong)); sys.exit(1)
 PY
-  ) && br_pass "render stats file has every key of DESIGN.md section 7" ||
-    BR_LAST_CMD="" br_fail "render stats file has every key of DESIGN.md section 7" "$why"
+  ) && br_pass "render stats file has every key of docs/design.md §7" ||
+    BR_LAST_CMD="" br_fail "render stats file has every key of docs/design.md §7" "$why"
 fi
 br_case
 if expect_ok "bench --frames 4 --stats" bench builtin:marschner-lobb:32 --frames 4 --size 64x48 --stats s.json -q; then

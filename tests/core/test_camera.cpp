@@ -1,4 +1,4 @@
-// The camera against VisIt's definition (DESIGN.md section 3), with every expected number worked
+// The camera against VisIt's definition (docs/design.md §3), with every expected number worked
 // out by hand in the comments. Sources read for the definition:
 //  - visit-dav/visit src/avt/View/avtView3D.C, SetViewInfoFromView: eye = focus +
 //    normalize(viewNormal) * parallelScale / tan(viewAngle / 2); VTK clipping range
