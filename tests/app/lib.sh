@@ -7,7 +7,6 @@
 
 BR_FAILS=0
 BR_PASSES=0
-BR_SKIPS=0
 BR_CASE_N=0
 
 # Set BR_VERBOSE=1 to see the message of every refusal that passed.
@@ -39,7 +38,6 @@ br_init() {
 }
 
 br_pass() { BR_PASSES=$((BR_PASSES + 1)); echo "ok    $1"; }
-br_skip() { BR_SKIPS=$((BR_SKIPS + 1)); echo "skip  $1: $2"; }
 br_fail() {
   BR_FAILS=$((BR_FAILS + 1))
   echo "FAIL  $1: $2"
@@ -54,7 +52,7 @@ br_fail() {
 
 # br_finish: prints the tally and exits non-zero when any case failed.
 br_finish() {
-  echo "$(basename "$0"): $BR_PASSES passed, $BR_FAILS failed, $BR_SKIPS skipped"
+  echo "$(basename "$0"): $BR_PASSES passed, $BR_FAILS failed"
   [[ $BR_FAILS -eq 0 ]]
 }
 

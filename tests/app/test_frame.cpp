@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "app/Frame.h"
+#include "core/Vec.h"
 #include "MemoryVolume.h"
 
 namespace br {
@@ -49,8 +50,8 @@ double rings(int64_t x, int64_t y, int64_t z, Vec3i n) {
   double fx = 2.0 * double(x) / double(n.x - 1) - 1, fy = 2.0 * double(y) / double(n.y - 1) - 1,
          fz = 2.0 * double(z) / double(n.z - 1) - 1;
   double r = std::sqrt(fx * fx + fy * fy);
-  return 0.5 * (1 - std::sin(M_PI * fz / 2)) * 0.8 +
-         0.2 * (1 + std::cos(2 * M_PI * 3 * std::cos(M_PI * r / 2)));
+  return 0.5 * (1 - std::sin(kPi * fz / 2)) * 0.8 +
+         0.2 * (1 + std::cos(2 * kPi * 3 * std::cos(kPi * r / 2)));
 }
 
 struct Shot {
