@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include "composite/LocalComposite.h"
 #include "core/Clock.h"
 #include "core/Error.h"
 #include "deliver/StatsFile.h"
+#include "app/MemoryCheck.h"
 #include "app/Progress.h"
 #include "app/Verdict.h"
 #include "render/Raycaster.h"
@@ -34,6 +36,8 @@ Scene loadScene(const SceneOptions& o, Communicator& comm) {
   std::unique_ptr<VolumeSource> src;
   agree(comm, [&] { src = openVolume(o.input, o.open); });
   const double open = secondsSince(t0);
+  if (comm.rank() == 0 && !o.quiet)
+    for (const std::string& note : src->notes()) std::cerr << "brickray: note: " << note << "\n";
   Scene s = loadScene(*src, o, comm);
   // read_s: opening the input plus reading this rank's bricks, the slowest rank's; the peak
   // RSS so far shows whether any reader held more than its bricks.
@@ -64,8 +68,19 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
   s.rank = comm.rank();
   s.ranks = comm.size();
   // Every rank allocates its bricks, then all ranks read together (collective I/O needs each
-  // rank in the same call), and only then are the bricks' value ranges taken.
+  // rank in the same call), and only then are the bricks' value ranges taken. Before that, the
+  // bricks must fit into the memory left: a header may declare far more than the file holds.
   agree(comm, [&] {
+    if (o.memoryCheck) {
+      int64_t need = 0;
+      for (size_t id = 0; id < s.decomposition.bricks.size(); ++id)
+        if (s.decomposition.rankOf(int(id)) == comm.rank())
+          need += storedBox(s.info, s.decomposition.bricks[id], o.ghost).count() *
+                  int64_t(scalarSize(s.info.type));
+      const std::string why = memoryVerdict(need, currentMemoryRoom(), ranksOnThisMachine(),
+                                            comm.rank(), "bricks of " + o.input);
+      if (!why.empty()) throw InputError(why);
+    }
     for (size_t id = 0; id < s.decomposition.bricks.size(); ++id) {
       if (s.decomposition.rankOf(int(id)) != comm.rank()) continue;
       Brick b;

@@ -28,6 +28,8 @@ struct SceneOptions {
   Vec3 axisScales{1, 1, 1};        // View3D axis3DScales: scale world x, y, z
   IoMode io = IoMode::Collective;  // --io: how ranks share the file
   bool showProgress = true;        // the read's progress line on rank 0's terminal (not under -q)
+  bool memoryCheck = true;         // --memory-check: refuse bricks larger than the memory left
+  bool quiet = false;              // -q: no notes on stderr
 };
 
 // What lives across frames: this rank's bricks, their macrocells and the classification inputs.

@@ -24,6 +24,8 @@ struct Options {
   std::string compositor = "auto", rendererName = "brickray", simd = "native";
   std::string io;  // --io as given; empty: not given, which reads collectively
   std::string stats;
+  std::string scale;               // --scale SX,SY,SZ: View3D axis3DScales
+  std::string memoryCheck = "on";  // --memory-check on|off
   int frames = 36;
   bool force = false;
   bool quiet = false;

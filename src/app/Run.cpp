@@ -35,6 +35,19 @@ void parseSize(const std::string& s, int& w, int& h) {
   w = int(a), h = int(b);
 }
 
+// --scale SX,SY,SZ: three positive finite numbers.
+Vec3 parseScale(const std::string& text) {
+  Vec3 v;
+  char c1 = 0, c2 = 0, extra = 0;
+  const int n = std::sscanf(text.c_str(), "%lf%c%lf%c%lf%c", &v.x, &c1, &v.y, &c2, &v.z, &extra);
+  bool ok = n == 5 && c1 == ',' && c2 == ',';
+  for (int a = 0; a < 3 && ok; ++a) ok = v[a] > 0 && std::isfinite(v[a]);
+  if (!ok)
+    throw UsageError("--scale must be three positive numbers SX,SY,SZ (e.g. 1,1,0.01), not '" +
+                     text + "'");
+  return v;
+}
+
 void oneOf(const std::string& flag, const std::string& v, const std::vector<std::string>& allowed) {
   for (const auto& a : allowed)
     if (v == a) return;
@@ -101,12 +114,29 @@ void validate(Options& o) {
   if (o.scene.open.timeStep < 0) throw UsageError("--time must be 0 or more");
   o.backgroundRgb = parseBackground(o.background);
   o.scene.showProgress = !o.quiet;
-  if (!o.viewFile.empty()) o.scene.axisScales = readViewFile(o.viewFile).axis3DScales;
+  o.scene.quiet = o.quiet;
+  oneOf("--memory-check", o.memoryCheck, {"on", "off"});
+  o.scene.memoryCheck = o.memoryCheck == "on";
+  if (!o.scale.empty()) o.scene.axisScales = parseScale(o.scale);
+  if (!o.viewFile.empty()) {
+    // A view file's focus and scales are in scaled world units: its axis3DScales and --scale
+    // must be the same (a file without the key takes --scale's).
+    View3D given;
+    given.axis3DScales = o.scene.axisScales;
+    const Vec3 fromFile = readViewFile(o.viewFile, given).axis3DScales;
+    const Vec3& asked = o.scene.axisScales;
+    if (!o.scale.empty() &&
+        (fromFile.x != asked.x || fromFile.y != asked.y || fromFile.z != asked.z))
+      throw UsageError("--scale " + o.scale + " differs from the axis3DScales of the view file '" +
+                       o.viewFile + "'; give one of them, or the same scales in both");
+    o.scene.axisScales = fromFile;
+  }
 }
 
 View3D initialView(const Options& o, const Scene& s) {
-  // Keys a view file leaves out come from the view that fits the volume.
+  // Keys a view file leaves out come from the view that fits the volume (its scaled bounds).
   View3D fit = defaultView(s.info.domain());
+  fit.axis3DScales = o.scene.axisScales;
   View3D v = o.viewFile.empty() ? fit : readViewFile(o.viewFile, fit);
   if (o.perspective) v.perspective = *o.perspective;
   v = orbit(v, o.azimuth, o.elevation);

@@ -50,6 +50,11 @@ void addCommon(CLI::App* c, br::Options& o) {
   c->add_option("--empty-skip", o.render.skipEmpty, "macrocell empty-space skipping (1/0)");
   c->add_option("--io", o.io, "collective|independent");
   c->add_option("--stats", o.stats, "write stats JSON");
+  c->add_option(
+      "--scale", o.scale,
+      "SX,SY,SZ: scale world x, y, z (VisIt's axis3DScales), e.g. 1,1,0.01 for depth in m");
+  c->add_option("--memory-check", o.memoryCheck,
+                "on|off: refuse bricks larger than the memory this rank has (default on)");
   c->add_option("--var", o.scene.open.variable, "variable to render");
   c->add_option("--time", o.scene.open.timeStep, "time step");
   c->add_flag("--force,-f", o.force, "overwrite output files brickray did not write");

@@ -1,6 +1,7 @@
 // The read stage's interface: a volume source reports its metadata and reads any sub-box of
 // values, so that each brick (and later each rank) reads only what it holds.
 #pragma once
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -53,6 +54,10 @@ struct BoxRead {
 struct OpenOptions {
   std::string variable;  // empty: the input's first (or only) variable
   int timeStep = 0;
+  // The caller wants info() only, now (a step of a .visit list other than the one rendered):
+  // a reader may then skip walking values that it would otherwise check at open (ascii VTK), and
+  // read() checks them instead. info().variables may then list fewer variables.
+  bool headerOnly = false;
 };
 
 class VolumeSource {
@@ -77,6 +82,12 @@ class VolumeSource {
   // Time of each time step as the input records it (BOV TIME; NIfTI step * pixdim[4], in
   // seconds); empty when the input records none. VolumeInfo has no field for it.
   virtual std::vector<double> timeValues() const { return {}; }
+  // One line each on what the reader did to the grid that a user should know (an axis turned
+  // to point down, a non-uniform axis resampled), for stderr at render and for `brickray info`.
+  virtual std::vector<std::string> notes() const { return {}; }
+  // The units of world x, y, z as the input records them ("degrees_east", "m"); "" where it
+  // records none.
+  virtual std::array<std::string, 3> axisUnits() const { return {}; }
 };
 
 // Cuts each non-empty box of `reads` into z-slabs of at most maxBytes (at least one z-slice

@@ -103,6 +103,21 @@ br_case; expect_fail "view JSON with binary bytes" 1 "view_binary.json\" is not 
 br_case; expect_fail "view file that is a folder" 1 "view_folder.json.*(folder|directory)" render $M --view "$IN/view_folder.json" "${S[@]}"
 br_case; BR_TIMEOUT=5 expect_fail "view file that is a FIFO" 1 "view_fifo.json" render $M --view "$IN/view_fifo.json" "${S[@]}"
 
+# ------------------------------------------------------------------ --scale and --memory-check
+echo '{"axis3DScales": [1, 1, 2]}' >"$IN/view_scaled.json"
+br_case; expect_fail "--scale with two numbers" 2 "--scale must be three positive numbers SX,SY,SZ.*'1,2'" render $M --scale 1,2 "${S[@]}"
+br_case; expect_fail "--scale with a zero" 2 "--scale must be three positive numbers" render $M --scale 1,0,1 "${S[@]}"
+br_case; expect_fail "--scale with text after it" 2 "--scale must be three positive" render $M --scale 1,1,1x "${S[@]}"
+br_case; expect_fail "--scale against the view file's axis3DScales" 2 "--scale 1,1,3 differs from the axis3DScales of the view file" render $M --scale 1,1,3 --view "$IN/view_scaled.json" "${S[@]}"
+br_case; expect_ok "--scale equal to the view file's axis3DScales" render $M --scale 1,1,2 --view "$IN/view_scaled.json" "${S[@]}" && br_pass "--scale equal to the view file's axis3DScales"
+br_case; expect_fail "--memory-check maybe" 2 "--memory-check must be one of on, off, not 'maybe'" render $M --memory-check maybe "${S[@]}"
+br_case
+if expect_ok "--memory-check off" render $M --memory-check off "${S[@]}"; then
+  if [[ -s out.png ]]; then br_pass "--memory-check off renders"; else
+    br_fail "--memory-check off renders" "no out.png"
+  fi
+fi
+
 # ------------------------------------------------------------------ colour-map files (exit 1)
 br_case; expect_fail "missing colormap file" 1 "colour map file \".*nope.json\" cannot be read" render $M --colormap "$IN/nope.json" "${S[@]}"
 br_case; expect_fail "malformed colormap JSON" 1 "cmap_cut.json\" is not valid JSON" render $M --colormap "$IN/cmap_cut.json" "${S[@]}"

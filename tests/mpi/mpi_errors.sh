@@ -52,7 +52,20 @@ printf 'step0.bov\nstep1.bov\n' >run.visit
 printf 'netcdf t {\ndimensions:\n  z = 2 ;\n  y = 2 ;\n  x = 2 ;\nvariables:\n  float a(z, y, x) ;\n  float flat(y, x) ;\n}\n' >t.cdl
 ncgen -o t.nc t.cdl
 /usr/bin/python3 -c "import h5py, numpy; h5py.File('flat.h5', 'w')['img'] = numpy.zeros((4, 4), 'f4')"
+# A 100-byte .nii.gz declaring 16384^3 float32: every rank refuses before allocating its bricks.
+python3 -c "
+import gzip, struct
+h = bytearray(348)
+struct.pack_into('<i', h, 0, 348)
+struct.pack_into('<8h', h, 40, 3, 16384, 16384, 16384, 1, 1, 1, 1)
+struct.pack_into('<hh', h, 70, 16, 32)
+struct.pack_into('<8f', h, 76, 1, 1, 1, 1, 1, 0, 0, 0)
+struct.pack_into('<f', h, 108, 352.0)
+h[344:348] = b'n+1\\0'
+open('huge.nii.gz', 'wb').write(gzip.compress(bytes(h) + bytes(4)))"
 expect_fail "NRRD bzip2 encoding" render bz.nrrd --out x.png
+expect_fail "nii.gz declaring 16 TiB" render huge.nii.gz --out x.png
+grep -q "would hold .* TiB of bricks.*shared by 3 ranks here); use more ranks" err.txt || { fails=$((fails + 1)); echo "FAIL the memory refusal does not name the 3 ranks sharing this machine"; }
 expect_fail "NRRD data shorter than its header says" render short.nhdr --out x.png
 expect_fail "NRRD 64-bit integers" render i64.nrrd --out x.png
 expect_fail "truncated legacy VTK" render cut.vtk --out x.png
