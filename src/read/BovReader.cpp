@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cctype>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <memory>
 
@@ -46,11 +45,12 @@ std::optional<ScalarType> parseBovFormat(const std::string& word) {
 class BovHeader {
  public:
   explicit BovHeader(const std::string& path) : path_(path) {
-    PlainFile exists(path);  // clear message for a missing file or a folder
-    std::ifstream in(path);
-    std::string line;
+    PlainFile file(path);  // clear message for a missing file or a folder
+    // A header is a few short lines; a DATA_FILE path may be as long as PATH_MAX.
+    const TextLines text = readTextLines(file, int64_t(1) << 20, 8192);
+    if (!text.why.empty()) fail(text.why + ", so it is not a BOV header");
     int number = 0;
-    while (std::getline(in, line)) {
+    for (const std::string& line : text.lines) {
       ++number;
       std::string t = trim(line);
       if (t.empty() || t[0] == '#') continue;  // VisIt's comments take whole lines
@@ -65,7 +65,6 @@ class BovHeader {
       if (keys_.count(key)) fail("it gives " + key + " twice");
       keys_[key] = trim(t.substr(colon + 1));
     }
-    if (in.bad()) fail("it could not be read");
   }
 
   [[noreturn]] void fail(const std::string& why) const {

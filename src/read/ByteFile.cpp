@@ -183,4 +183,30 @@ void checkBoxInside(const Box3i& box, const Vec3i& dims, const std::string& inpu
                       " (exclusive) lies outside the dims " + text(dims) + " of '" + input + "'");
 }
 
+TextLines readTextLines(PlainFile& file, int64_t maxBytes, size_t maxLine) {
+  TextLines t;
+  if (file.size() > maxBytes) {
+    t.why = "it has " + std::to_string(file.size()) + " bytes, more than the " +
+            std::to_string(maxBytes) + " a text header or list may have";
+    return t;
+  }
+  std::string text(size_t(file.size()), '\0');
+  file.readAt(0, text.data(), file.size());
+  for (size_t at = 0; at < text.size();) {
+    size_t end = text.find('\n', at);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(at, end - at);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.size() > maxLine) {
+      t.why = "line " + std::to_string(t.lines.size() + 1) + " has " + std::to_string(line.size()) +
+              " characters, more than the " + std::to_string(maxLine) + " a line may have";
+      t.lines.clear();
+      return t;
+    }
+    t.lines.push_back(std::move(line));
+    at = end + 1;
+  }
+  return t;
+}
+
 }  // namespace br

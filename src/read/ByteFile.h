@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/Vec.h"
 
@@ -58,6 +59,16 @@ class GzipFile final : public ByteFile {
   gzFile_s* gz_ = nullptr;
   int64_t pos_ = 0;  // uncompressed offset of the next byte gzread returns
 };
+
+// The lines of a small text file (a header, a list of files), '\r' ends stripped, read whole
+// only when it is at most maxBytes long and no line is longer than maxLine: a header names a
+// few files and numbers, so a huge one is a wrong file, not one to hold in memory. On refusal,
+// `why` says which limit it passed ("" when the lines were read).
+struct TextLines {
+  std::vector<std::string> lines;
+  std::string why;
+};
+TextLines readTextLines(PlainFile& file, int64_t maxBytes, size_t maxLine);
 
 // Where an x-fastest array of values lies in a file.
 struct ArrayLayout {

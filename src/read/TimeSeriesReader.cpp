@@ -3,7 +3,6 @@
 // must describe the same grid and value type. Lines starting with '#' are comments; the
 // directive !NBLOCKS N with N > 1 (several files per step, VisIt's multi-block groups) is
 // refused, since each step here is one volume.
-#include <fstream>
 #include <memory>
 
 #include "core/Error.h"
@@ -38,14 +37,15 @@ class TimeSeriesSource final : public VolumeSource {
 }  // namespace
 
 std::unique_ptr<VolumeSource> openTimeSeries(const std::string& path, const OpenOptions& options) {
-  { PlainFile exists(path); }
   auto fail = [&](const std::string& why) {
     throw InputError("The time-series list '" + path + "' cannot be used: " + why + ".");
   };
-  std::ifstream in(path);
+  // A list of at most a million steps of file names up to PATH_MAX.
+  PlainFile file(path);
+  const TextLines text = readTextLines(file, int64_t(64) << 20, 8192);
+  if (!text.why.empty()) fail(text.why + ", so it is not a .visit list");
   std::vector<std::string> entries;
-  std::string line;
-  while (std::getline(in, line)) {
+  for (const std::string& line : text.lines) {
     const std::string t = trim(line);
     if (t.empty() || t[0] == '#') continue;
     if (t.find('\0') != std::string::npos) fail("it holds binary data, not a list of file names");
@@ -59,7 +59,6 @@ std::unique_ptr<VolumeSource> openTimeSeries(const std::string& path, const Open
     }
     entries.push_back(t[0] == '/' ? t : parentFolder(path) + t);
   }
-  if (in.bad()) fail("it could not be read");
   if (entries.empty()) fail("it lists no files");
   if (options.timeStep < 0 || size_t(options.timeStep) >= entries.size())
     throw UsageError("'" + path + "' has " + std::to_string(entries.size()) + " time steps (0 to " +
@@ -68,8 +67,9 @@ std::unique_ptr<VolumeSource> openTimeSeries(const std::string& path, const Open
   for (const std::string& e : entries)
     if (endsWithNoCase(e, ".visit")) fail("it lists another .visit file, '" + e + "'");
 
-  // Every entry's header is read now, so that a bad step is reported before any rendering and
-  // every rank reaches the same verdict; only the chosen step's data is ever read.
+  // Every entry's header is read now, so that a step of another grid is reported before any
+  // rendering and every rank reaches the same verdict; only the chosen step is opened to be read,
+  // the others header only (an ascii VTK step's values are not walked).
   OpenOptions one = options;
   one.timeStep = 0;
   std::unique_ptr<VolumeSource> chosen;
@@ -77,6 +77,7 @@ std::unique_ptr<VolumeSource> openTimeSeries(const std::string& path, const Open
   std::vector<double> times;
   bool allTimed = true;
   for (size_t i = 0; i < entries.size(); ++i) {
+    one.headerOnly = int(i) != options.timeStep || options.headerOnly;
     auto src = openVolume(entries[i], one);
     const VolumeInfo& v = src->info();
     if (i == 0) first = v;

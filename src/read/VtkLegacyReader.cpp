@@ -129,6 +129,11 @@ class LegacyHeader {
   std::vector<LegacyArray> arrays;                // the ones brickray can read, in file order
   std::map<std::string, std::string> unreadable;  // name -> why it is not a variable
   std::optional<LegacyArray> time;                // the dataset's FIELD array TimeValue
+  // Header only (OpenOptions::headerOnly): stop at the array that will be chosen (`wanted`, or
+  // the first point SCALARS when it is empty) instead of walking every ascii value to the end.
+  bool headerOnly = false;
+  std::string wanted;
+  bool stopped = false;
 
  private:
   int64_t integer(const std::string& key, int64_t min) {
@@ -155,7 +160,7 @@ class LegacyHeader {
     for (int a = 0; a < 3; ++a) cells[a] = std::max<int64_t>(dims[a] - 1, 1);
     std::optional<Centering> at;
     int64_t n = 0;
-    for (std::string w = section; !w.empty(); w = upperCase(in_.word())) {
+    for (std::string w = section; !w.empty() && !stopped; w = upperCase(in_.word())) {
       if (w == "POINT_DATA" || w == "CELL_DATA") {
         at = w == "POINT_DATA" ? Centering::Nodal : Centering::Zonal;
         const Vec3i& d = *at == Centering::Nodal ? dims : cells;
@@ -267,6 +272,10 @@ class LegacyHeader {
              std::to_string(offset) + " to " + std::to_string(offset + bytes) +
              " (the file is truncated)");
       in_.seek(offset + bytes);
+    } else if (headerOnly && candidate && known && comps == 1 &&
+               (wanted.empty() ? scalars && at == Centering::Nodal : name == wanted)) {
+      offset = in_.pos();
+      stopped = true;  // the values are checked when they are read
     } else {
       offset = in_.pos();
       for (int64_t i = 0; i < *count; ++i) {
@@ -279,7 +288,7 @@ class LegacyHeader {
                "', so the array has fewer values than its header says");
       }
     }
-    metadata();
+    if (!stopped) metadata();
     if (!candidate) return offset;
     for (const LegacyArray& a : arrays)
       if (a.name == name) return offset;  // a name in both POINT_DATA and CELL_DATA: the first wins
@@ -331,6 +340,8 @@ std::unique_ptr<ValueArray> openValues(std::shared_ptr<PlainFile> file, bool bin
 std::unique_ptr<VolumeSource> openVtkLegacy(const std::string& path, const OpenOptions& options) {
   auto file = std::make_shared<PlainFile>(path);
   LegacyHeader h(path, file);
+  h.headerOnly = options.headerOnly;
+  h.wanted = options.variable;
   h.parse();
   if (h.arrays.empty()) {
     std::string why;

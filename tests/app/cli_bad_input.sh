@@ -54,7 +54,9 @@ bov('twice.bov', good + 'DATA_SIZE: 4 4 4\n')
 bov('no_colon.bov', good + 'this line has no colon\n')
 bov('empty.bov', '')
 w('binary.bov', bytes(range(256)) * 4)
-bov('long_line.bov', good + 'A' * 100000 + '\n')
+bov('long_line.bov', good + 'A' * 1000 + '\n')
+bov('huge_line.bov', good + 'A' * 100000 + '\n')
+bov('huge_header.bov', good + ('# comment\n' * 200000))
 bov('control.bov', 'DATA_FILE: data_8x8x8_uint8.raw\nDATA_SIZE: 8 8 8\nDATA_FORMAT: BY\x1b[31mTE\r\n')
 
 # NIfTI-1: a valid 8x8x8 float32 header, then one flaw per file.
@@ -103,6 +105,8 @@ z[-8] ^= 0xff                                     # CRC-32 of the uncompressed d
 w('badcrc.nii.gz', bytes(z))
 w('notgzip.nii.gz', b'\x1f\x8b' + bytes(range(200)))
 w('short.nii.gz', gzip.compress(nii()[:300]))     # header cut short after decompression
+# 16384^3 float32 (16 TiB) declared by a 100-byte file: refused before any brick is allocated.
+w('huge.nii.gz', gzip.compress(nii(dims=(16384, 16384, 16384), payload=b'')))
 PY
 
 # ------------------------------------------------------------------ missing and unreadable
@@ -191,7 +195,9 @@ br_case; expect_fail "bov key given twice" 1 "DATA_SIZE twice" render "$IN/twice
 br_case; expect_fail "bov line without a colon" 1 "not KEY: value" render "$IN/no_colon.bov" "${S[@]}"
 br_case; expect_fail "empty bov file" 1 "empty.bov.*no DATA_SIZE" render "$IN/empty.bov" "${S[@]}"
 br_case; expect_fail "binary bov file" 1 "binary.bov.*line 1 holds binary data" render "$IN/binary.bov" "${S[@]}"
-br_case; expect_fail "bov with a 100000-character line" 1 "line 5 \('A{40}\.\.\.'\) is not KEY: value\.$" render "$IN/long_line.bov" "${S[@]}"
+br_case; expect_fail "bov with a 1000-character line" 1 "line 5 \('A{40}\.\.\.'\) is not KEY: value\.$" render "$IN/long_line.bov" "${S[@]}"
+br_case; expect_fail "bov with a 100000-character line" 1 "line 5 has 100000 characters, more than the 8192 a line may have, so it is not a BOV header\.$" render "$IN/huge_line.bov" "${S[@]}"
+br_case; expect_fail "bov header of 2 MB" 1 "huge_header.bov' cannot be used: it has [0-9]+ bytes, more than the 1048576 a text header or list may have" render "$IN/huge_header.bov" "${S[@]}"
 br_case; expect_fail "bov with a control character" 1 "DATA_FORMAT 'BY\\\\x1B\[31mTE' is not" render "$IN/control.bov" "${S[@]}"
 br_case; expect_fail "info of a bov without DATA_SIZE" 1 "no DATA_SIZE" info "$IN/no_size.bov"
 
@@ -214,6 +220,7 @@ br_case; expect_fail "nii header cut short" 1 "200 bytes.*348" render "$IN/heade
 br_case; expect_fail "empty nii" 1 "0 bytes.*348" render "$IN/empty.nii" "${S[@]}"
 br_case; expect_fail "nii data cut short" 1 "1352 bytes.*need 2400" render "$IN/truncated.nii" "${S[@]}"
 br_case; expect_fail "nii 32767^3 for 16 bytes" 1 "need" render "$IN/big.nii" "${S[@]}"
+br_case; BR_TIMEOUT=20 expect_fail "nii.gz declaring 16 TiB" 1 "rank 0 would hold 16 TiB of bricks of .*huge.nii.gz, but it has .* \(MemAvailable .*, cgroup room .*\); use more ranks, or --memory-check off to try anyway$" render "$IN/huge.nii.gz" "${S[@]}"
 br_case; expect_fail "nii.gz stream cut short" 1 "truncated.nii.gz.*(ends|damaged|unexpected end)" render "$IN/truncated.nii.gz" "${S[@]}"
 br_case; expect_fail "nii.gz corrupt data" 1 "corrupt.nii.gz" render "$IN/corrupt.nii.gz" "${S[@]}"
 br_case; expect_fail "nii.gz bad CRC" 1 "badcrc.nii.gz" render "$IN/badcrc.nii.gz" "${S[@]}"
