@@ -48,12 +48,15 @@ bool parseValue(const std::string& w, T& out) {
 }  // namespace
 
 TextCursor::TextCursor(std::shared_ptr<PlainFile> file, int64_t offset)
-    : file_(std::move(file)), pos_(offset), buf_(size_t(kTextBuffer)) {}
+    : file_(std::move(file)), pos_(offset) {}
 
 int TextCursor::peek() {
   if (pos_ < bufStart_ || pos_ >= bufStart_ + bufLen_) {
+    // The buffer grows from 4 KiB as a cursor reads on: thousands of small pieces of one file
+    // (one cursor each) then cost a few KiB each, not kTextBuffer.
+    buf_.resize(std::min<size_t>(size_t(kTextBuffer), std::max<size_t>(4096, 2 * buf_.size())));
     bufStart_ = pos_;
-    bufLen_ = file_->readUpTo(pos_, buf_.data(), kTextBuffer);
+    bufLen_ = file_->readUpTo(pos_, buf_.data(), int64_t(buf_.size()));
     if (bufLen_ == 0) return -1;
   }
   return static_cast<unsigned char>(buf_[size_t(pos_ - bufStart_)]);

@@ -474,27 +474,56 @@ class VtiSource final : public VolumeSource {
   std::vector<char> part_;
 };
 
-// True when the union of `boxes` covers `whole`: every cell of the grid their faces cut
-// `whole` into lies inside one of them.
-bool covers(const std::vector<Box3i>& boxes, const Box3i& whole) {
-  std::vector<int64_t> cuts[3];
-  for (int a = 0; a < 3; ++a) {
-    cuts[a] = {whole.lo[a], whole.hi[a]};
-    for (const Box3i& b : boxes)
-      for (int64_t v : {b.lo[a], b.hi[a]})
-        if (v > whole.lo[a] && v < whole.hi[a]) cuts[a].push_back(v);
-    std::sort(cuts[a].begin(), cuts[a].end());
-    cuts[a].erase(std::unique(cuts[a].begin(), cuts[a].end()), cuts[a].end());
+// True when the intervals [lo, hi) cover [from, to).
+bool coversInterval(std::vector<std::pair<int64_t, int64_t>>& spans, int64_t from, int64_t to) {
+  std::sort(spans.begin(), spans.end());
+  int64_t reached = from;
+  for (const auto& [lo, hi] : spans) {
+    if (lo > reached) break;
+    reached = std::max(reached, hi);
   }
-  for (size_t i = 0; i + 1 < cuts[0].size(); ++i)
-    for (size_t j = 0; j + 1 < cuts[1].size(); ++j)
-      for (size_t k = 0; k + 1 < cuts[2].size(); ++k) {
-        const Box3i cell{{cuts[0][i], cuts[1][j], cuts[2][k]},
-                         {cuts[0][i + 1], cuts[1][j + 1], cuts[2][k + 1]}};
-        if (std::none_of(boxes.begin(), boxes.end(),
-                         [&](const Box3i& b) { return b.contains(cell); }))
-          return false;
-      }
+  return reached >= to;
+}
+
+// True when the union of `boxes` covers `whole` (pieces may overlap: point extents share their
+// faces). A sweep along axis `axis` (2: z, 1: y, 0: x) keeps the boxes that span the slab
+// between two consecutive faces and checks the slab one dimension down, so a tiling of N pieces
+// costs about N log N per slab instead of one containment test per piece and grid cell.
+bool covers(std::vector<Box3i> boxes, const Box3i& whole, int axis = 2) {
+  const int64_t from = whole.lo[axis], to = whole.hi[axis];
+  if (axis == 0) {
+    std::vector<std::pair<int64_t, int64_t>> spans;
+    for (const Box3i& b : boxes) spans.emplace_back(b.lo.x, b.hi.x);
+    return coversInterval(spans, from, to);
+  }
+  std::vector<int64_t> faces{from, to};
+  for (const Box3i& b : boxes)
+    for (int64_t v : {b.lo[axis], b.hi[axis]})
+      if (v > from && v < to) faces.push_back(v);
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  std::sort(boxes.begin(), boxes.end(),
+            [&](const Box3i& a, const Box3i& b) { return a.lo[axis] < b.lo[axis]; });
+  std::vector<Box3i> active;
+  size_t next = 0;
+  for (size_t f = 0; f + 1 < faces.size(); ++f) {
+    const int64_t lo = faces[f], hi = faces[f + 1];
+    bool changed = f == 0;
+    const size_t before = active.size();
+    active.erase(std::remove_if(active.begin(), active.end(),
+                                [&](const Box3i& b) { return b.hi[axis] <= lo; }),
+                 active.end());
+    changed = changed || active.size() != before;
+    for (; next < boxes.size() && boxes[next].lo[axis] <= lo; ++next)
+      if (boxes[next].hi[axis] > lo) active.push_back(boxes[next]), changed = true;
+    // Boxes start and end only on faces, so every active box spans [lo, hi); an unchanged set
+    // covers this slab as it covered the last one.
+    if (changed) {
+      Box3i slab = whole;
+      slab.lo[axis] = lo, slab.hi[axis] = hi;
+      if (!covers(active, slab, axis - 1)) return false;
+    }
+  }
   return true;
 }
 
@@ -679,7 +708,7 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions
     format = f == "appended" ? "appended " + *e.appendedEncoding : f;
     if (f != "ascii" && !e.compressor.empty()) format += ", zlib";
   }
-  if (!covers(boxes, Box3i{{0, 0, 0}, info.dims}))
+  if (!covers(std::move(boxes), Box3i{{0, 0, 0}, info.dims}))
     fail("its Pieces do not cover its WholeExtent '" + attribute(h.image, "WholeExtent", "") + "'");
 
   // World placement: point (i,j,k) of the extent lies at Origin + Direction * (ijk * Spacing).

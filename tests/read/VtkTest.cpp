@@ -691,6 +691,48 @@ TEST(VtkXml, HandWrittenHeadersAreChecked) {
                                      {"Cannot open", "missing.vti"}));
 }
 
+// 4096 pieces whose x cuts differ from row to row (a brick wall: no grid of cuts is shared), so
+// a coverage check over the grid of all cuts would test 4096 x 64 cells against 4096 pieces.
+// Opening assembles them; a hole among them is still a gap (rows share their boundary points, so
+// it takes a piece of two neighbouring rows).
+TEST(VtkXml, ManyPiecesOpenAndGapsAmongThemAreRefused) {
+  TempDir dir;
+  constexpr int kRows = 64, kPerRow = 64, kWidth = kRows * kPerRow;  // points 0 .. kWidth
+  auto value = [](int x, int y) { return (x + 3 * y) % 1000; };
+  auto piece = [&](int x0, int x1, int y) {
+    std::string v;
+    for (int j = y; j <= y + 1; ++j)
+      for (int i = x0; i <= x1; ++i) v += std::to_string(value(i, j)) + " ";
+    return asciiPiece(std::to_string(x0) + " " + std::to_string(x1) + " " + std::to_string(y) +
+                          " " + std::to_string(y + 1) + " 0 0",
+                      v);
+  };
+  const std::string image = "<ImageData WholeExtent=\"0 " + std::to_string(kWidth) + " 0 " +
+                            std::to_string(kRows) + " 0 0\">\n";
+  std::string all, gap;
+  for (int r = 0; r < kRows; ++r) {
+    int x0 = 0;
+    for (int k = 1; k <= kPerRow; ++k) {
+      const int x1 = k == kPerRow ? kWidth : k * kPerRow + r - kRows / 2;
+      const std::string p = piece(x0, x1, r);
+      all += p;
+      if (!((r == 16 || r == 17) && k == 33)) gap += p;  // row 17's points lose both pieces
+      x0 = x1;
+    }
+  }
+  auto s = openVolume(handVti(dir, "wall.vti", image + all + "</ImageData>"));
+  EXPECT_EQ(s->info().dims, (Vec3i{kWidth + 1, kRows + 1, 1}));
+  const auto got = readAll<int16_t>(*s);
+  size_t wrong = 0;
+  for (int y = 0; y <= kRows; ++y)
+    for (int x = 0; x <= kWidth; ++x)
+      wrong += got[size_t(y * (kWidth + 1) + x)] != value(x, y) ? 1 : 0;
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_TRUE(throwsWith<InputError>(
+      [&] { openVolume(handVti(dir, "gap.vti", image + gap + "</ImageData>")); },
+      {"Pieces do not cover its WholeExtent"}));
+}
+
 // ---- Legacy .vtk STRUCTURED_POINTS ----
 
 TEST(VtkLegacy, AsciiAndBinaryGiveEveryTypeWholeAndInBoxes) {
