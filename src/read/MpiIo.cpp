@@ -13,22 +13,67 @@
 
 namespace br {
 
+namespace {
+
+// Cuts a piece whose file box has more than maxValues values into single z-slices and those
+// into runs of whole rows (rows are at most INT_MAX values: the axes are checked).
+void cutToCount(const MpiPiece& p, int64_t valueSize, int64_t maxValues,
+                std::vector<MpiPiece>& out) {
+  if (p.file.count() <= maxValues) return out.push_back(p);
+  const int64_t rowValues = p.file.size().x;
+  const int64_t rows = std::max<int64_t>(1, maxValues / rowValues);
+  char* dst = p.dst;
+  for (int64_t z = p.file.lo.z; z < p.file.hi.z; ++z)
+    for (int64_t y = p.file.lo.y; y < p.file.hi.y; y += rows) {
+      MpiPiece q = p;
+      q.file.lo.z = q.target.lo.z = z, q.file.hi.z = q.target.hi.z = z + 1;
+      q.file.lo.y = q.target.lo.y = y;
+      q.file.hi.y = q.target.hi.y = std::min(p.file.hi.y, y + rows);
+      q.dst = dst;
+      dst += q.target.count() * valueSize;
+      out.push_back(q);
+    }
+}
+
+}  // namespace
+
+std::vector<MpiPiece> planMpiPieces(const std::vector<BoxRead>& reads, const Vec3i& dims,
+                                    int64_t valueSize, int64_t pieceBytes, int64_t sieveBytes,
+                                    int64_t maxValues) {
+  const int64_t vs = valueSize, nx = dims.x;
+  // Bricks whose rows are short but fill at least a quarter of the file's rows (a volume cut
+  // across x) are read as whole rows through a bounce buffer and cut here, as readBox sieves:
+  // each rank's view is then one contiguous run per slice instead of a piece per row.
+  std::vector<MpiPiece> pieces;
+  for (const BoxRead& r : reads) {
+    const Vec3i s = r.box.size();
+    const bool sieve = !r.box.empty() && s.x < nx && s.x * 4 >= nx;
+    if (!sieve) {
+      for (const BoxRead& slab : cutIntoSlabs({r}, vs, pieceBytes))
+        cutToCount({slab.box, slab.box, static_cast<char*>(slab.dst)}, vs, maxValues, pieces);
+      continue;
+    }
+    Box3i rows = r.box;
+    rows.lo.x = 0, rows.hi.x = nx;
+    auto* out = static_cast<char*>(r.dst);
+    for (const BoxRead& slab : cutIntoSlabs({{rows, nullptr}}, vs, sieveBytes)) {
+      Box3i target = slab.box;
+      target.lo.x = r.box.lo.x, target.hi.x = r.box.hi.x;
+      cutToCount({slab.box, target, out}, vs, maxValues, pieces);
+      out += target.count() * vs;
+    }
+  }
+  return pieces;
+}
+
 #ifdef BRICKRAY_HAVE_MPI
 namespace {
 
-// One call's worth of a box: whole z-slabs of it, at most kPieceBytes (and under INT_MAX
-// values, the count MPI takes; a slice larger than that still goes in one call, and one slice
-// of a 2^31-value brick is far below INT_MAX values).
+// One call's worth of a box: whole z-slabs of it, at most kPieceBytes, cut to at most INT_MAX
+// values (the count MPI takes).
 constexpr int64_t kPieceBytes = int64_t(256) << 20;
 // Whole rows read for a sieved brick per call (the bounce buffer's size, at least one slice).
 constexpr int64_t kSieveBytes = int64_t(32) << 20;
-
-// What one call reads (`file`, a box of the file) and where it lands: `target` (inside `file`,
-// the same box unless the call sieves whole rows for a narrower box) goes to dst.
-struct Piece {
-  Box3i file, target;
-  char* dst;
-};
 
 }  // namespace
 
@@ -60,28 +105,8 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
                      "' has more than 2^31 values along an axis, which MPI-IO "
                      "subarrays cannot describe; use --io independent.");
   const int64_t vs = int64_t(layout.valueSize), nx = layout.dims.x;
-  // Bricks whose rows are short but fill at least a quarter of the file's rows (a volume cut
-  // across x) are read as whole rows through a bounce buffer and cut here, as readBox sieves:
-  // each rank's view is then one contiguous run per slice instead of a piece per row.
-  std::vector<Piece> pieces;
-  for (const BoxRead& r : reads) {
-    const Vec3i s = r.box.size();
-    const bool sieve = !r.box.empty() && s.x < nx && s.x * 4 >= nx;
-    if (!sieve) {
-      for (const BoxRead& slab : cutIntoSlabs({r}, vs, kPieceBytes))
-        pieces.push_back({slab.box, slab.box, static_cast<char*>(slab.dst)});
-      continue;
-    }
-    Box3i rows = r.box;
-    rows.lo.x = 0, rows.hi.x = nx;
-    auto* out = static_cast<char*>(r.dst);
-    for (const BoxRead& slab : cutIntoSlabs({{rows, nullptr}}, vs, kSieveBytes)) {
-      Box3i target = slab.box;
-      target.lo.x = r.box.lo.x, target.hi.x = r.box.hi.x;
-      pieces.push_back({slab.box, target, out});
-      out += target.count() * vs;
-    }
-  }
+  const std::vector<MpiPiece> pieces =
+      planMpiPieces(reads, layout.dims, vs, kPieceBytes, kSieveBytes, INT_MAX);
   std::vector<char> bounce;
 
   // Two-phase collective buffering on for collective reads; data sieving for independent ones.
@@ -115,7 +140,7 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
   double rounds = double(pieces.size());
   io.comm->allreduceMax(&rounds, 1);
   for (size_t i = 0; i < size_t(rounds); ++i) {
-    const Piece* p = i < pieces.size() ? &pieces[i] : nullptr;
+    const MpiPiece* p = i < pieces.size() ? &pieces[i] : nullptr;
     const bool sieved = p && !(p->file == p->target);
     if (sieved) bounce.resize(size_t(p->file.count() * vs));
     MPI_Datatype view = value;
