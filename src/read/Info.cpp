@@ -21,7 +21,41 @@ std::string numbers(const Vec3& v) {
   return os.str();
 }
 
+// The nearest of 1, 2, 5 x 10^k to v (in log scale).
+double niceNumber(double v) {
+  const double decade = std::pow(10.0, std::floor(std::log10(v)));
+  double best = decade;
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (std::fabs(std::log(m * decade / v)) < std::fabs(std::log(best / v))) best = m * decade;
+  return best;
+}
+
+// Units that measure angles (CF's degrees_east, degrees_north, ...) against lengths.
+bool isAngle(const std::string& units) {
+  const std::string u = upperCase(units);
+  return u.rfind("DEGREE", 0) == 0 || u == "RADIANS";
+}
+
 }  // namespace
+
+std::optional<Vec3> suggestedScale(const Box3d& domain, bool mixedUnits) {
+  Vec3 e = domain.hi - domain.lo;
+  double sorted[3] = {e.x, e.y, e.z};
+  std::sort(sorted, sorted + 3);
+  if (!(sorted[0] > 0)) return std::nullopt;  // flat: a slice, not a volume to rescale
+  const double aspect = sorted[2] / sorted[0], median = sorted[1];
+  if (!(aspect > (mixedUnits ? 10 : 50))) return std::nullopt;
+  Vec3 s{1, 1, 1};
+  bool any = false;
+  for (int a = 0; a < 3; ++a) {
+    if (e[a] > 4 * median)
+      s[a] = niceNumber(median / (4 * e[a])), any = true;
+    else if (e[a] < median / 10)
+      s[a] = niceNumber(median / (10 * e[a])), any = true;
+  }
+  if (!any) return std::nullopt;
+  return s;
+}
 
 std::pair<double, double> valueRange(VolumeSource& source, int64_t slabBytes) {
   const VolumeInfo& info = source.info();
@@ -86,6 +120,17 @@ void printInfo(const std::string& input, const OpenOptions& opts, std::ostream& 
   if (info.valueScale != 1.0 || info.valueOffset != 0.0) {
     os << "value scale: " << info.valueScale << "\n";
     os << "value offset: " << info.valueOffset << "\n";
+  }
+  for (const std::string& note : source->notes()) os << "note: " << note << "\n";
+  const auto units = source->axisUnits();
+  int angles = 0, lengths = 0;
+  for (const std::string& u : units) (isAngle(u) ? angles : lengths) += u.empty() ? 0 : 1;
+  if (const auto s = suggestedScale(domain, angles > 0 && lengths > 0)) {
+    const Box3d d = domain;
+    os << "suggested scale: --scale " << s->x << "," << s->y << "," << s->z << " (the domain is "
+       << (d.hi.x - d.lo.x) << " x " << (d.hi.y - d.lo.y) << " x " << (d.hi.z - d.lo.z)
+       << (angles > 0 && lengths > 0 ? ", its axes in degrees and lengths" : "")
+       << "; the default view frames the scaled domain)\n";
   }
   const auto [lo, hi] = valueRange(*source);
   if (std::isnan(lo))

@@ -8,6 +8,7 @@
 #include <netcdf_filter.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -102,15 +103,46 @@ struct Mask {
 
 // One spatial axis of the variable in brickray order (x is the file's last dimension).
 struct Axis {
-  int64_t n = 1;
-  bool reversed = false;  // the coordinates decrease: brickray index i is file index n-1-i
+  int64_t n = 1;          // source points (the dimension's length)
+  int64_t points = 1;     // lattice points: n, or more where the axis is resampled
+  bool reversed = false;  // the world coordinates decrease: brickray index i is file index n-1-i
+  bool down = false;      // CF positive = "down": world coordinate = -(file coordinate)
   // Non-uniform coordinates: lattice point j lies between source points below[j] and
   // below[j] + 1 (brickray order) with weight[j] on the upper one.
   bool resampled = false;
   std::vector<int64_t> below;
   std::vector<double> weight;
   double origin = 0, spacing = 1;
+  std::string note;  // what was done to the axis, for stderr and `info` ("" for nothing)
 };
+
+// The lattice a non-uniform axis is resampled onto: first..last at its finest step (or a little
+// finer, so that the span is a whole number of steps), so that no two input levels fall on one
+// point; and where a step of 1/2, 1/3 ... 1/8 of that puts every level exactly on a lattice
+// point (depths 0, 10, 20, 30, 50, 75, ... m: 5 m), that step, so each level keeps its value.
+struct Lattice {
+  int64_t points;
+  double spacing;
+  bool exact;  // every input coordinate is a lattice point
+};
+std::optional<Lattice> finestLattice(const std::vector<double>& c, int64_t maxPoints) {
+  const double first = c.front(), span = c.back() - first;
+  double finest = span;
+  for (size_t i = 1; i < c.size(); ++i) finest = std::min(finest, c[i] - c[i - 1]);
+  const double steps = std::ceil(span / finest * (1 - 1e-9));
+  std::optional<Lattice> coarse;
+  for (int k = 1; k <= 8; ++k) {
+    if (!(steps * k < double(maxPoints))) break;
+    Lattice l{int64_t(steps) * k + 1, span / (steps * k), true};
+    for (double v : c) {
+      const double at = (v - first) / l.spacing;
+      l.exact = l.exact && std::fabs(at - std::round(at)) < 1e-6;
+    }
+    if (l.exact) return l;
+    if (!coarse) coarse = Lattice{l.points, l.spacing, false};
+  }
+  return coarse;
+}
 
 // The classic formats record no length of their own, and netCDF reads values past the end of a
 // cut file as zeros, so the variables' offsets in the header are checked against the file size.
@@ -262,6 +294,7 @@ struct Plan {
   Axis axes[3];
   Mask mask;
   std::vector<double> time;
+  std::array<std::string, 3> units;  // of each axis' coordinate variable, "" for none
 };
 
 class NetcdfSource final : public VolumeSource {
@@ -275,6 +308,13 @@ class NetcdfSource final : public VolumeSource {
   const VolumeInfo& info() const override { return info_; }
   std::string formatName() const override { return plan_.format; }
   std::vector<double> timeValues() const override { return plan_.time; }
+  std::vector<std::string> notes() const override {
+    std::vector<std::string> n;
+    for (const Axis& ax : plan_.axes)
+      if (!ax.note.empty()) n.push_back(ax.note);
+    return n;
+  }
+  std::array<std::string, 3> axisUnits() const override { return plan_.units; }
 
   void read(const Box3i& box, void* dst) override {
     checkBoxInside(box, info_.dims, plan_.path);
@@ -444,11 +484,12 @@ class Opener {
   // The values of the coordinate variable of dimension `dim` (a 1-D numeric variable of the
   // same name along it), unpacked with its scale_factor / add_offset; empty when there is none.
   // isFloat: they are stored as float, so they are only as uniform as float rounding allows.
-  std::vector<double> coordinates(int dim, bool* isFloat = nullptr) const {
+  std::vector<double> coordinates(int dim, bool* isFloat = nullptr, int* varId = nullptr) const {
     const std::string name = dimName(dim);
     int id = -1, nd = 0, along = -1;
     nc_type type = NC_NAT;
     if (nc_inq_varid(ncid_, name.c_str(), &id) != NC_NOERR) return {};
+    if (varId) *varId = id;
     check(nc_inq_varndims(ncid_, id, &nd), "the coordinate variable '" + printableText(name) + "'");
     if (nd != 1) return {};
     check(nc_inq_var(ncid_, id, nullptr, &type, nullptr, &along, nullptr),
@@ -464,19 +505,43 @@ class Opener {
     return c;
   }
 
-  // Origin and spacing of one axis from its coordinates: reversed when they decrease, and
-  // resampled onto first..last in n uniform steps when they are not uniform.
+  // The units of dimension `dim`'s coordinate variable, "" when it has none.
+  std::string coordinateUnits(int dim) const {
+    int var = -1;
+    return coordinates(dim, nullptr, &var).empty() ? "" : text(var, "units");
+  }
+
+  // The text of attribute `name` of variable `var`, "" when it is absent or not text.
+  std::string text(int var, const char* name) const {
+    nc_type t = NC_NAT;
+    size_t n = 0;
+    if (nc_inq_att(ncid_, var, name, &t, &n) != NC_NOERR || t != NC_CHAR || n > 4096) return "";
+    std::string s(n, '\0');
+    check(nc_get_att_text(ncid_, var, name, s.data()), std::string("the attribute ") + name);
+    return trim(s.c_str());
+  }
+
+  // Origin and spacing of one axis from its coordinates: negated where CF says positive is
+  // down (so depth points down and the surface is on top), reversed when they decrease, and
+  // resampled onto the finest step when they are not uniform.
   Axis axis(int dim) const {
     Axis ax;
-    ax.n = dimLength(dim);
+    ax.n = ax.points = dimLength(dim);
     if (ax.n < 1) fail("its dimension '" + printableText(dimName(dim)) + "' has length 0");
     bool isFloat = false;
-    std::vector<double> c = coordinates(dim, &isFloat);
+    int var = -1;
+    std::vector<double> c = coordinates(dim, &isFloat, &var);
     if (c.empty()) return ax;
     const std::string name = printableText(dimName(dim));
     for (double v : c)
       if (!std::isfinite(v))
         fail("its coordinate variable '" + name + "' holds a value that is not finite");
+    if (upperCase(text(var, "positive")) == "DOWN") {
+      ax.down = true;
+      for (double& v : c) v = -v;
+      ax.note = "'" + name + "' has positive = \"down\": world coordinate = -" + name +
+                ", so it points down";
+    }
     ax.origin = c[0];
     if (ax.n == 1) return ax;
     ax.reversed = c[1] < c[0];
@@ -498,16 +563,36 @@ class Opener {
     for (size_t i = 1; i < c.size(); ++i)
       uniform = uniform && std::fabs(c[i] - c[i - 1] - ax.spacing) <= tolerance;
     if (uniform) return ax;
+    resample(ax, c, name, text(var, "units"));
+    return ax;
+  }
+
+  // Fills the lattice of a non-uniform axis (c: its increasing world coordinates).
+  void resample(Axis& ax, const std::vector<double>& c, const std::string& name,
+                const std::string& units) const {
+    constexpr int64_t kMaxPoints = int64_t(1) << 24;
+    const auto lattice = finestLattice(c, kMaxPoints);
+    if (!lattice)
+      fail("its coordinate variable '" + name + "' is so unevenly spaced that a uniform lattice " +
+           "at its finest step would need more than " + std::to_string(kMaxPoints) + " points");
     ax.resampled = true;
+    ax.points = lattice->points;
+    ax.spacing = lattice->spacing;
     int64_t i = 0;
-    for (int64_t j = 0; j < ax.n; ++j) {
-      const double u = j == ax.n - 1 ? last : first + double(j) * ax.spacing;
-      while (i + 2 < ax.n && c[size_t(i + 1)] <= u) ++i;
-      const double w = (u - c[size_t(i)]) / (c[size_t(i + 1)] - c[size_t(i)]);
+    for (int64_t j = 0; j < ax.points; ++j) {
+      const double u = j == ax.points - 1 ? c.back() : c.front() + double(j) * ax.spacing;
+      while (i + 2 < ax.n && c[size_t(i + 1)] <= u + 1e-9 * ax.spacing) ++i;
+      double w = (u - c[size_t(i)]) / (c[size_t(i + 1)] - c[size_t(i)]);
+      // A level on the lattice keeps its value exactly (no rounding towards its neighbour).
+      if (lattice->exact) w = std::fabs(w) < 1e-6 ? 0 : std::fabs(1 - w) < 1e-6 ? 1 : w;
       ax.below.push_back(i);
       ax.weight.push_back(std::clamp(w, 0.0, 1.0));
     }
-    return ax;
+    const std::string unit = units.empty() ? "" : " " + printableText(units);
+    ax.note = (ax.note.empty() ? "" : ax.note + "; ") + "'" + name + "': non-uniform axis (" +
+              std::to_string(ax.n) + " levels) resampled to " + std::to_string(ax.points) +
+              " uniform points at " + numberText(ax.spacing) + unit +
+              (lattice->exact ? ", each level on a lattice point" : ", no two levels on one point");
   }
 
   // A scalar attribute that must be one finite number when present.
@@ -707,10 +792,16 @@ std::unique_ptr<VolumeSource> openNetcdf(const std::string& path, const OpenOpti
   if (info.dims.x > 0 && info.dims.y > 0 && info.dims.z > 0 && !checkedBytes(info.dims, 8))
     nc.fail("its dimensions are too large for a 64-bit byte count");
   for (int a = 0; a < 3; ++a) {
-    plan.axes[a] = nc.axis(chosen->dims[nd - 1 - size_t(a)]);
+    const int dim = chosen->dims[nd - 1 - size_t(a)];
+    plan.axes[a] = nc.axis(dim);
+    info.dims[a] = plan.axes[a].points;
     info.origin[a] = plan.axes[a].origin;
     info.spacing[a] = plan.axes[a].spacing;
+    plan.units[size_t(a)] = nc.coordinateUnits(dim);
   }
+  if (!checkedBytes(info.dims, 8))
+    nc.fail("its resampled dimensions " + dimsText(info.dims) +
+            " are too large for a 64-bit byte count");
   info.centering = Centering::Nodal;
   info.valueScale = nc.number(chosen->id, "scale_factor").value_or(1.0);
   info.valueOffset = nc.number(chosen->id, "add_offset").value_or(0.0);

@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <utility>
 
+#include "read/Info.h"
 #include "read/Parse.h"
 #include "read/TestUtil.h"
 
@@ -395,7 +397,14 @@ TEST(NetcdfCoordinates, UniformGiveOriginAndSpacingAndDecreasingAreReversed) {
   expectBoxes<int32_t>(*s, want);
 }
 
-TEST(NetcdfCoordinates, NonUniformAreResampledLinearly) {
+// Position of u in piecewise-linear index units over the increasing coordinates c.
+double position(const std::vector<double>& c, double u) {
+  size_t i = 0;
+  while (i + 2 < c.size() && c[i + 1] <= u) ++i;
+  return double(i) + (u - c[i]) / (c[i + 1] - c[i]);
+}
+
+TEST(NetcdfCoordinates, NonUniformAreResampledOntoTheirFinestStep) {
   TempDir dir;
   const std::string path = dir.file("nonuniform.nc");
   auto w = ramp<double>(kDims, 1);
@@ -409,27 +418,154 @@ TEST(NetcdfCoordinates, NonUniformAreResampledLinearly) {
                     path));
   auto s = openVolume(path);
   EXPECT_EQ(s->info().type, ScalarType::Float32);
+  // x 0, 1, 3, 4, 10: finest step 1, 11 points; y 0, 5, 30, 40 (reversed): step 5, 9 points.
+  EXPECT_EQ(s->info().dims, (Vec3i{11, 9, 3}));
   EXPECT_DOUBLE_EQ(s->info().origin.x, 0.0);
-  EXPECT_DOUBLE_EQ(s->info().spacing.x, 2.5);
+  EXPECT_DOUBLE_EQ(s->info().spacing.x, 1.0);
   EXPECT_DOUBLE_EQ(s->info().origin.y, 0.0);
-  EXPECT_DOUBLE_EQ(s->info().spacing.y, 40.0 / 3);
+  EXPECT_DOUBLE_EQ(s->info().spacing.y, 5.0);
   EXPECT_DOUBLE_EQ(s->info().spacing.z, 1.0);
-  // Lattice x 0, 2.5, 5, 7.5, 10 lies at these file positions of x = 0, 1, 3, 4, 10; lattice
-  // y 0, 13.3, 26.7, 40 at these positions of the reversed y = 0, 5, 30, 40 (file index 3 - p).
-  const double X[5] = {0, 1 + 1.5 / 2, 3 + 1.0 / 6, 3 + 3.5 / 6, 4};
-  const double P[4] = {0, 1 + (40.0 / 3 - 5) / 25, 1 + (80.0 / 3 - 5) / 25, 3};
+  const std::vector<std::string> notes = s->notes();
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "'x': non-uniform axis (5 levels) resampled to 11 uniform points at 1, each level on "
+            "a lattice point");
+  EXPECT_EQ(notes[1],
+            "'y': non-uniform axis (4 levels) resampled to 9 uniform points at 5, each level on a "
+            "lattice point");
+  // The ramp is linear in file indices, so each lattice point holds the ramp at its position
+  // among the coordinates (y: brickray index p is file index 3 - p).
+  const std::vector<double> xs{0, 1, 3, 4, 10}, ys{0, 5, 30, 40};
   std::vector<double> want;
   for (int k = 0; k < 3; ++k)
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 5; ++i) want.push_back(1 + X[i] + 7 * (3 - P[j]) + 53 * k);
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 11; ++i)
+        want.push_back(1 + position(xs, i) + 7 * (3 - position(ys, 5.0 * j)) + 53 * k);
   expectBoxes<float>(*s, want, 1e-4);
 
-  // The fill spoils only the lattice point that interpolates from it: brickray (1, 3, 0).
+  // The fill at x = 3, y = 40 spoils only the lattice points that interpolate from it: x = 2
+  // (half way from x = 1) and x = 3 itself, at y = 35 (half way from y = 30) and y = 40 (brickray
+  // j = 7 and 8) of z = 0.
   auto f = openVolume(path, {"w", 0});
   const auto all = readAll<float>(*f);
-  for (size_t i = 0; i < all.size(); ++i) EXPECT_EQ(std::isnan(all[i]), i == 16) << i;
-  for (const Box3i& b : awkwardBoxes(kDims))
-    EXPECT_TRUE(same(readPart<float>(*f, b), cut(all, kDims, b)));
+  for (size_t i = 0; i < all.size(); ++i)
+    EXPECT_EQ(std::isnan(all[i]), i == 79 || i == 80 || i == 90 || i == 91) << i;
+  for (const Box3i& b : awkwardBoxes(f->info().dims))
+    EXPECT_TRUE(same(readPart<float>(*f, b), cut(all, f->info().dims, b)));
+}
+
+// An ocean's depth levels (CF positive = "down"): the depth axis points down (world z =
+// -depth, the surface on top), and no level is lost: the seven levels of the top 100 m each
+// keep their own value at their own lattice point.
+TEST(NetcdfCoordinates, DepthPointsDownAndEveryLevelKeepsItsValue) {
+  TempDir dir;
+  const std::string path = dir.file("ocean.nc");
+  const std::vector<double> depth{0, 10, 20, 30, 50, 75, 100, 150, 200, 300};
+  std::string values;
+  for (size_t k = 0; k < depth.size(); ++k)
+    for (int p = 0; p < 6; ++p) values += (values.empty() ? "" : ", ") + std::to_string(k + 1);
+  ASSERT_TRUE(ncgen("classic",
+                    "dimensions:\n  depth = 10 ; lat = 2 ; lon = 3 ;\n"
+                    "variables:\n  double depth(depth) ; depth:units = \"m\" ;\n"
+                    "    depth:positive = \"down\" ;\n  float lat(lat) ;\n  float lon(lon) ;\n"
+                    "  float t(depth, lat, lon) ;\n"
+                    "data:\n  depth = 0, 10, 20, 30, 50, 75, 100, 150, 200, 300 ;\n"
+                    "  lat = -10, 10 ;\n  lon = 0, 1, 2 ;\n  t = " +
+                        values + " ;\n",
+                    path));
+  auto s = openVolume(path);
+  // Multiples of 5 m: 61 lattice points from z = -300 (index 0) up to the surface z = 0 (60).
+  EXPECT_EQ(s->info().dims, (Vec3i{3, 2, 61}));
+  EXPECT_DOUBLE_EQ(s->info().origin.z, -300.0);
+  EXPECT_DOUBLE_EQ(s->info().spacing.z, 5.0);
+  EXPECT_DOUBLE_EQ(s->info().domain().hi.z, 0.0);
+  const auto notes = s->notes();
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0],
+            "'depth' has positive = \"down\": world coordinate = -depth, so it points down; "
+            "'depth': non-uniform axis (10 levels) resampled to 61 uniform points at 5 m, each "
+            "level on a lattice point");
+  const auto all = readAll<float>(*s);
+  for (size_t k = 0; k < depth.size(); ++k) {
+    const size_t z = size_t(60 - depth[k] / 5);  // lattice index of depth[k]
+    for (size_t p = 0; p < 6; ++p)
+      EXPECT_EQ(all[z * 6 + p], float(k + 1)) << "level " << k << " at depth " << depth[k];
+  }
+  EXPECT_EQ(s->axisUnits()[2], "m");
+}
+
+// Levels that no step of 1/1 ... 1/8 of the finest one puts on the lattice (1 and 1 + sqrt 2):
+// the lattice takes the finest step, so no two levels share a point.
+TEST(NetcdfCoordinates, UnevenLevelsGetTheFinestStep) {
+  TempDir dir;
+  const std::string path = dir.file("uneven.nc");
+  ASSERT_TRUE(ncgen("classic",
+                    "dimensions:\n  z = 3 ; y = 2 ; x = 2 ;\nvariables:\n  double z(z) ;\n"
+                    "  float v(z, y, x) ;\ndata:\n  z = 0, 1, 2.41421356237 ;\n"
+                    "  v = 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3 ;\n",
+                    path));
+  auto s = openVolume(path);
+  EXPECT_EQ(s->info().dims.z, 4);  // 3 steps of 0.80 < 1, and no fraction of it hits 1
+  EXPECT_DOUBLE_EQ(s->info().spacing.z, 2.41421356237 / 3);
+  ASSERT_EQ(s->notes().size(), 1u);
+  EXPECT_NE(s->notes()[0].find("no two levels on one point"), std::string::npos) << s->notes()[0];
+}
+
+// The ocean climatology of Debian's ferret-datasets (World Ocean Atlas, Levitus 1982): lon and
+// lat in degrees, 20 depth levels 0 ... 5000 m with positive = "down", land as the fill value.
+TEST(NetcdfRealData, LevitusClimatologyDepthPointsDownAndInfoSuggestsAScale) {
+  const std::string path = std::string(BRICKRAY_DATA_DIR) + "/levitus_climatology.cdf";
+  auto s = openVolume(path);
+  EXPECT_EQ(s->info().variable, "TEMP");
+  // Depths are multiples of 5 m (75 m is one): 1001 lattice points, every level on one.
+  EXPECT_EQ(s->info().dims, (Vec3i{360, 180, 1001}));
+  EXPECT_DOUBLE_EQ(s->info().spacing.z, 5.0);
+  EXPECT_DOUBLE_EQ(s->info().origin.z, -5000.0);
+  EXPECT_DOUBLE_EQ(s->info().domain().hi.z, 0.0);
+  EXPECT_EQ(s->axisUnits()[0], "degrees_east");
+  EXPECT_EQ(s->axisUnits()[2], "METERS");
+  // The surface (top lattice point) is warm in the tropics; the deep ocean is cold; land (the
+  // fill value) is NaN. Lattice (lon 180.5 at x = 160, lat 0.5 at y = 90).
+  float surface = 0, deep = 0;
+  s->read({{160, 90, 1000}, {161, 91, 1001}}, &surface);
+  s->read({{160, 90, 200}, {161, 91, 201}}, &deep);  // 4000 m
+  EXPECT_GT(surface, 25.0f);
+  EXPECT_LT(deep, 4.0f);
+  std::vector<float> top(360 * 180);
+  s->read({{0, 0, 1000}, {360, 180, 1001}}, top.data());
+  int land = 0;
+  for (float v : top) land += std::isnan(v) ? 1 : 0;
+  EXPECT_GT(land, 360 * 180 / 5);  // about 30% of the surface is land
+  EXPECT_LT(land, 360 * 180 / 2);
+
+  // 359 x 179 degrees by 5000 m: info suggests shrinking z.
+  const auto scale = suggestedScale(s->info().domain(), true);
+  ASSERT_TRUE(scale);
+  EXPECT_EQ(scale->x, 1);
+  EXPECT_EQ(scale->y, 1);
+  EXPECT_DOUBLE_EQ(scale->z, 0.02);
+  std::ostringstream out;
+  printInfo(path, {}, out);
+  EXPECT_NE(out.str().find("suggested scale: --scale 1,1,0.02 (the domain is 359 x 179 x 5000, "
+                           "its axes in degrees and lengths"),
+            std::string::npos)
+      << out.str();
+}
+
+TEST(NetcdfInfo, ScaleIsSuggestedForExtremeAspectRatiosOnly) {
+  EXPECT_FALSE(suggestedScale({{0, 0, 0}, {256, 256, 200}}, false));
+  EXPECT_FALSE(suggestedScale({{0, 0, 0}, {1000, 1000, 30}}, false));  // a slab, 1:33
+  EXPECT_FALSE(suggestedScale({{0, 0, 0}, {1000, 1000, 0}}, false));   // a slice
+  const auto thin = suggestedScale({{0, 0, 0}, {1000, 1000, 1}}, false);
+  ASSERT_TRUE(thin);
+  EXPECT_DOUBLE_EQ(thin->z, 100);  // 1000 / (10 * 1)
+  EXPECT_EQ(thin->x, 1);
+  const auto deep = suggestedScale({{0, 0, 0}, {10, 10, 5000}}, false);
+  ASSERT_TRUE(deep);
+  EXPECT_DOUBLE_EQ(deep->z, 0.0005);  // 10 / (4 * 5000)
+  // Degrees against metres: a ratio of 28 is enough.
+  EXPECT_FALSE(suggestedScale({{0, 0, 0}, {359, 179, 5000}}, false));
+  EXPECT_TRUE(suggestedScale({{0, 0, 0}, {359, 179, 5000}}, true));
 }
 
 // --- Chunked, deflated and big-endian netCDF-4 (python3-netcdf4) ----------------------------

@@ -75,5 +75,55 @@ TEST(TimeSeries, RefusesListsItCannotUse) {
       {"run.visit", "1 time steps", "time step 1"}));
 }
 
+// An ascii legacy VTK step: a valid header, then `values` as its 24 values.
+void writeAsciiStep(const TempDir& dir, const std::string& name, const std::string& values) {
+  writeText(dir.file(name),
+            "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS 4 3 2\n"
+            "ORIGIN 0 0 0\nSPACING 1 1 1\nPOINT_DATA 24\nSCALARS v float 1\n"
+            "LOOKUP_TABLE default\n" +
+                values + "\n");
+}
+
+// Open reads the steps' headers only: a step whose values are damaged after a valid header opens
+// (and its neighbours render); it fails when it is the step read.
+TEST(TimeSeries, OpenChecksTheOtherStepsHeadersOnly) {
+  TempDir dir;
+  std::string good, bad;
+  for (int i = 0; i < 24; ++i) {
+    good += std::to_string(i) + " ";
+    bad += i == 10 ? "garbage " : std::to_string(i) + " ";
+  }
+  writeAsciiStep(dir, "s0.vtk", good);
+  writeAsciiStep(dir, "s1.vtk", bad);
+  writeText(dir.file("run.visit"), "s0.vtk\ns1.vtk\n");
+  auto s = openVolume(dir.file("run.visit"), {"", 0});
+  EXPECT_EQ(s->info().timeSteps, 2);
+  std::vector<float> want(24);
+  for (int i = 0; i < 24; ++i) want[size_t(i)] = float(i);
+  EXPECT_EQ(readAll<float>(*s), want);
+  EXPECT_TRUE(throwsWith<InputError>(
+      [&] {
+        readAll<float>(*openVolume(dir.file("run.visit"), {"", 1}));
+      },
+      {"s1.vtk", "value 10", "'garbage'"}));
+  // A step of another grid is still refused at open, from its header.
+  std::string text =
+      "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_POINTS\n"
+      "DIMENSIONS 4 3 1\nORIGIN 0 0 0\nSPACING 1 1 1\nPOINT_DATA 12\n"
+      "SCALARS v float 1\nLOOKUP_TABLE default\nnot numbers at all\n";
+  writeText(dir.file("s2.vtk"), text);
+  writeText(dir.file("run.visit"), "s0.vtk\ns2.vtk\n");
+  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("run.visit")); },
+                                     {"step 1", "4x3x1", "step 0 is 4x3x2"}));
+}
+
+TEST(TimeSeries, RefusesHugeLists) {
+  TempDir dir;
+  writeStep(dir, 0);
+  writeText(dir.file("long.visit"), "step0.bov\n" + std::string(9000, 'a') + "\n");
+  EXPECT_TRUE(throwsWith<InputError>([&] { openVolume(dir.file("long.visit")); },
+                                     {"long.visit", "line 2 has 9000 characters", "8192"}));
+}
+
 }  // namespace
 }  // namespace br::test
