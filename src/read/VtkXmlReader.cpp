@@ -1,12 +1,7 @@
-// VTK XML image data (.vti): the XML header is parsed with expat up to <AppendedData> (whose raw
-// bytes are not XML), then each array is read where it lies: ascii text parsed forward, base64
-// decoded only for the bytes a box needs (4 characters hold 3 bytes), raw appended bytes cut
-// with readBox, and vtkZLibDataCompressor blocks inflated only where a box's rows lie. The layout
-// follows VTK's vtkXMLDataParser: each binary array is [header][data], the header one UInt32 or
-// UInt64 byte count, or for compressed data [blocks][block size][last block size][sizes...].
-#include <expat.h>
-#include <zlib.h>  // compressBound
-
+// VTK XML image data (.vti): the header and arrays as VtkXmlFile.h opens them, assembled into
+// one image by their pieces' extents, with axes flipped where Direction or Spacing is negative.
+// Each array is read where it lies: ascii text parsed forward, base64 decoded only for the
+// bytes a box needs, raw appended bytes cut with readBox, zlib blocks inflated where rows lie.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -14,379 +9,12 @@
 #include <memory>
 #include <optional>
 
-#include "core/Error.h"
-#include "read/ByteFile.h"
-#include "read/Parse.h"
 #include "read/Readers.h"
-#include "read/VtkArrays.h"
+#include "read/VtkXmlFile.h"
 
 namespace br {
 
 namespace {
-
-using Attributes = std::map<std::string, std::string>;
-
-// A larger zlib block than this is refused rather than held in memory whole.
-constexpr int64_t kMaxBlockBytes = int64_t(64) << 20;
-
-std::optional<ScalarType> xmlType(const std::string& name) {
-  static const std::map<std::string, ScalarType> names = {
-      {"Int8", ScalarType::Int8},       {"UInt8", ScalarType::UInt8},
-      {"Int16", ScalarType::Int16},     {"UInt16", ScalarType::UInt16},
-      {"Int32", ScalarType::Int32},     {"UInt32", ScalarType::UInt32},
-      {"Float32", ScalarType::Float32}, {"Float64", ScalarType::Float64},
-  };
-  auto it = names.find(name);
-  if (it == names.end()) return std::nullopt;
-  return it->second;
-}
-
-std::string attribute(const Attributes& a, const std::string& key, const std::string& fallback) {
-  auto it = a.find(key);
-  return it == a.end() ? fallback : it->second;
-}
-
-// Throws the one-sentence refusal of the file.
-struct Refusal {
-  std::string path;
-  [[noreturn]] void operator()(const std::string& why) const {
-    throw InputError(
-        printableText("The VTK image file '" + path + "' cannot be used: " + why + "."));
-  }
-};
-
-// ---- The XML header, as far as <AppendedData> ----
-
-struct XmlArray {
-  Attributes attrs;
-  bool cell = false;
-  int64_t contentStart = 0;  // the byte after the start tag, where inline data begin
-  int64_t words = 0;         // white-space separated runs of inline text
-  int64_t chars = 0;         // non-space bytes of inline text
-  bool inWord = false;
-};
-
-struct XmlPiece {
-  Attributes attrs;
-  std::string scalars[2];  // the Scalars attribute of PointData, CellData
-  std::vector<XmlArray> arrays;
-};
-
-struct XmlHeader {
-  std::string root;
-  Attributes file, image;
-  bool hasImage = false;
-  std::vector<XmlPiece> pieces;
-  std::optional<std::string> appendedEncoding;
-  int64_t appendedTagEnd = -1;    // the byte after <AppendedData ...>
-  std::vector<std::string> open;  // the open elements, root first
-  std::optional<XmlArray> time;   // the ImageData's FieldData array TimeValue (ParaView's)
-  XmlArray* counting = nullptr;   // the DataArray whose own text is being counted
-  std::string error;              // set by a handler, which must not throw through expat
-  XML_Parser parser = nullptr;
-};
-
-void XMLCALL onStart(void* user, const XML_Char* name, const XML_Char** atts) {
-  auto& h = *static_cast<XmlHeader*>(user);
-  Attributes a;
-  for (int i = 0; atts[i]; i += 2) a[atts[i]] = atts[i + 1];
-  const std::string n = name;
-  const size_t depth = h.open.size();
-  const std::string parent = depth ? h.open.back() : "";
-  h.open.push_back(n);
-  h.counting = nullptr;
-  const int64_t tagEnd =
-      int64_t(XML_GetCurrentByteIndex(h.parser)) + int64_t(XML_GetCurrentByteCount(h.parser));
-  if (depth == 0) {
-    h.root = n;
-    h.file = a;
-  } else if (depth == 1 && n == "AppendedData") {
-    h.appendedEncoding = attribute(a, "encoding", "base64");
-    h.appendedTagEnd = tagEnd;
-    XML_StopParser(h.parser, XML_FALSE);  // what follows may be raw bytes
-  } else if (depth == 1 && n == "ImageData") {
-    if (h.hasImage) h.error = "it has two ImageData elements";
-    h.hasImage = true;
-    h.image = a;
-  } else if (depth < 2 || h.open[1] != "ImageData") {
-    // elements of other datasets are not read
-  } else if (depth == 3 && parent == "FieldData" && n == "DataArray" &&
-             attribute(a, "Name", "") == "TimeValue") {
-    h.time = XmlArray{a, false, tagEnd};
-    h.counting = &*h.time;
-  } else if (depth == 2 && n == "Piece") {
-    h.pieces.push_back({a, {}, {}});
-  } else if (depth == 3 && parent == "Piece" && (n == "PointData" || n == "CellData")) {
-    h.pieces.back().scalars[n == "CellData"] = attribute(a, "Scalars", "");
-  } else if (depth == 4 && h.open[2] == "Piece" &&
-             (parent == "PointData" || parent == "CellData") && n == "DataArray") {
-    h.pieces.back().arrays.push_back({a, parent == "CellData", tagEnd});
-    h.counting = &h.pieces.back().arrays.back();
-  }
-  if (!h.error.empty()) XML_StopParser(h.parser, XML_FALSE);
-}
-
-void XMLCALL onEnd(void* user, const XML_Char*) {
-  auto& h = *static_cast<XmlHeader*>(user);
-  h.open.pop_back();
-  h.counting = nullptr;  // the text after a nested element is not the array's
-}
-
-void XMLCALL onText(void* user, const XML_Char* s, int len) {
-  auto& h = *static_cast<XmlHeader*>(user);
-  if (!h.counting) return;
-  XmlArray& a = *h.counting;
-  for (int i = 0; i < len; ++i) {
-    const char c = s[i];
-    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
-      a.inWord = false;
-    } else {
-      ++a.chars;
-      if (!a.inWord) ++a.words;
-      a.inWord = true;
-    }
-  }
-}
-
-// Feeds expat the file up to the end of the <AppendedData ...> tag, as VTK's parser does.
-XmlHeader parseHeader(PlainFile& file, const Refusal& fail) {
-  XmlHeader h;
-  std::unique_ptr<XML_ParserStruct, void (*)(XML_Parser)> parser(XML_ParserCreate(nullptr),
-                                                                 XML_ParserFree);
-  if (!parser) throw std::bad_alloc();
-  h.parser = parser.get();
-  XML_SetUserData(h.parser, &h);
-  XML_SetElementHandler(h.parser, onStart, onEnd);
-  XML_SetCharacterDataHandler(h.parser, onText);
-  constexpr std::string_view kTag = "<AppendedData";
-  std::vector<char> buf(64 * 1024);
-  size_t matched = 0;  // how much of kTag the bytes fed so far end with
-  bool inTag = false;
-  for (int64_t pos = 0;;) {
-    const int64_t n = file.readUpTo(pos, buf.data(), int64_t(buf.size()));
-    int64_t feed = n;
-    for (int64_t i = 0; i < n && feed == n; ++i) {
-      const char c = buf[size_t(i)];
-      if (inTag) {
-        if (c == '>') feed = i + 1;
-      } else {
-        matched = c == kTag[matched] ? matched + 1 : (c == '<' ? 1 : 0);
-        inTag = matched == kTag.size();
-      }
-    }
-    const bool last = n == 0;
-    const bool ok = XML_Parse(h.parser, buf.data(), int(feed), last) != XML_STATUS_ERROR;
-    if (!h.error.empty()) fail(h.error);
-    if (h.appendedTagEnd >= 0) break;
-    if (!ok)
-      fail("its XML is not well-formed (line " +
-           std::to_string(XML_GetCurrentLineNumber(h.parser)) + ": " +
-           XML_ErrorString(XML_GetErrorCode(h.parser)) + ")");
-    if (last) break;
-    pos += feed;
-    if (feed < n) matched = 0, inTag = false;  // a tag expat did not take as AppendedData
-  }
-  h.parser = nullptr;
-  h.counting = nullptr;
-  return h;
-}
-
-// ---- Opening one array ----
-
-struct Encoding {
-  std::shared_ptr<PlainFile> file;
-  bool swap = false;       // values and headers in the other byte order than this machine's
-  int64_t headerSize = 4;  // UInt32 or UInt64
-  std::string compressor;  // "" or vtkZLibDataCompressor (others are refused on use)
-  std::optional<std::string> appendedEncoding;
-  int64_t appendedStart = 0;  // the byte after AppendedData's '_'
-};
-
-std::vector<int64_t> headerWords(ByteFile& src, int64_t at, int64_t count, const Encoding& e,
-                                 const Refusal& fail) {
-  std::vector<unsigned char> raw(size_t(count * e.headerSize));
-  src.readAt(at, raw.data(), int64_t(raw.size()));
-  if (e.swap) swapBytes(raw.data(), count, size_t(e.headerSize));
-  std::vector<int64_t> words;
-  for (int64_t i = 0; i < count; ++i) {
-    uint64_t v = 0;
-    if (e.headerSize == 4) {
-      uint32_t w;
-      std::memcpy(&w, &raw[size_t(4 * i)], 4);
-      v = w;
-    } else {
-      std::memcpy(&v, &raw[size_t(8 * i)], 8);
-    }
-    if (v > (uint64_t(1) << 62))
-      fail("its data header holds the impossible size " + std::to_string(v));
-    words.push_back(int64_t(v));
-  }
-  return words;
-}
-
-int64_t base64Chars(int64_t bytes) {
-  return (bytes + 2) / 3 * 4;
-}
-
-// Where an array's binary data lie: from a byte offset (raw) or from the offset of its first
-// base64 character; `avail` is what the file holds from there on (bytes or characters).
-struct ArrayData {
-  bool base64 = true, inline_ = true;  // inline_: a "binary" array, which ends at its tag
-  int64_t start = 0, avail = 0;
-};
-
-ArrayData locateArray(const Encoding& e, const XmlArray& a, const std::string& format,
-                      const std::string& what, const Refusal& fail) {
-  ArrayData d;
-  d.inline_ = format == "binary";
-  if (d.inline_) {
-    TextCursor c(e.file, a.contentStart);
-    while (c.peek() == ' ' || c.peek() == '\t' || c.peek() == '\n' || c.peek() == '\r') c.get();
-    d.start = c.pos();
-    d.avail = a.chars;
-    if (a.words != 1)
-      fail("its " + what + " has " + std::string(a.words ? "white space inside its" : "no") +
-           " base64 data; brickray reads them written as one run, as VTK writes them");
-    return d;
-  }
-  if (!e.appendedEncoding) fail("its " + what + " is appended, but the file has no AppendedData");
-  if (*e.appendedEncoding != "raw" && *e.appendedEncoding != "base64")
-    fail("its AppendedData encoding is '" + *e.appendedEncoding + "', not raw or base64");
-  d.base64 = *e.appendedEncoding == "base64";
-  auto offset = parseInt64(attribute(a.attrs, "offset", ""));
-  if (!offset || *offset < 0) fail("its " + what + " has no valid offset");
-  d.start = e.appendedStart + *offset;
-  d.avail = e.file->size() - d.start;
-  if (d.avail < 0) fail("its " + what + " starts past the end of the file");
-  return d;
-}
-
-[[noreturn]] void arrayTooShort(const ArrayData& d, int64_t needed, const std::string& what,
-                                const Refusal& fail) {
-  fail("its " + what + " needs " + std::to_string(needed) +
-       (d.base64 ? " base64 characters" : " bytes") + " but the file holds " +
-       std::to_string(d.avail) + " (the file is truncated)");
-}
-
-// Checks that the file holds `used` bytes or characters from d.start; inline data end at their
-// closing tag, so their length must be exactly what they hold.
-void checkArrayLength(const ArrayData& d, int64_t used, const std::string& what,
-                      const Refusal& fail) {
-  if (d.avail < used) arrayTooShort(d, used, what, fail);
-  if (d.inline_ && d.avail != used)
-    fail("its " + what + " has " + std::to_string(d.avail) + " base64 characters, but its size " +
-         "and header make " + std::to_string(used));
-}
-
-// Uncompressed: [size in bytes], then the values.
-std::unique_ptr<ValueArray> openPlainArray(const Encoding& e, const ArrayData& d,
-                                           const ArrayLayout& values, const std::string& what,
-                                           const Refusal& fail) {
-  const int64_t hs = e.headerSize, need = values.dims.product() * int64_t(values.valueSize);
-  checkArrayLength(d, d.base64 ? base64Chars(hs + need) : hs + need, what, fail);
-  std::shared_ptr<ByteFile> bytes = e.file;
-  if (d.base64) bytes = std::make_shared<Base64File>(e.file, d.start, hs + need, what);
-  const int64_t declared = headerWords(*bytes, d.base64 ? 0 : d.start, 1, e, fail)[0];
-  if (declared != need)
-    fail("its " + what + " holds " + std::to_string(declared) + " bytes, but its piece needs " +
-         std::to_string(need));
-  ArrayLayout l = values;
-  l.offset = (d.base64 ? 0 : d.start) + hs;
-  return std::make_unique<BinaryValues>(bytes, l);
-}
-
-// The block sizes of a zlib header [blocks][block size][last block size] for `need` bytes.
-struct ZlibHeader {
-  int64_t blocks = 0, blockSize = 0, headerBytes = 0;
-};
-
-ZlibHeader readZlibHeader(const Encoding& e, const ArrayData& d, int64_t need,
-                          const std::string& what, const Refusal& fail) {
-  const int64_t hs = e.headerSize;
-  const int64_t availBytes = d.base64 ? d.avail / 4 * 3 : d.avail;
-  if (availBytes < 3 * hs) arrayTooShort(d, d.base64 ? base64Chars(3 * hs) : 3 * hs, what, fail);
-  std::shared_ptr<ByteFile> file = e.file;
-  if (d.base64) file = std::make_shared<Base64File>(e.file, d.start, 3 * hs, what);
-  const auto head = headerWords(*file, d.base64 ? 0 : d.start, 3, e, fail);
-  ZlibHeader z{head[0], head[1], 0};
-  const int64_t last = head[2];
-  if (z.blockSize < 1 || z.blocks != (need + z.blockSize - 1) / z.blockSize ||
-      last !=
-          (need % z.blockSize == 0 ? (last == z.blockSize ? z.blockSize : 0) : need % z.blockSize))
-    fail("its " + what + " has the zlib header " + std::to_string(z.blocks) + " blocks of " +
-         std::to_string(z.blockSize) + " bytes (the last " + std::to_string(last) +
-         "), which does not hold the " + std::to_string(need) + " bytes of its piece");
-  if (std::min(z.blockSize, need) > kMaxBlockBytes)
-    fail("its zlib blocks of " + std::to_string(z.blockSize) + " bytes are larger than the " +
-         std::to_string(kMaxBlockBytes >> 20) + " MiB brickray inflates at once");
-  if (z.blocks > availBytes / hs - 3)
-    fail("its " + what + " has a zlib header of " + std::to_string(z.blocks) +
-         " blocks, longer than the " + std::to_string(d.avail) +
-         (d.base64 ? " base64 characters" : " bytes") + " the file holds (the file is truncated)");
-  z.headerBytes = (3 + z.blocks) * hs;  // no overflow: it fits in the file
-  return z;
-}
-
-// Compressed: the zlib header, the compressed size of each block, then the blocks.
-std::unique_ptr<ValueArray> openZlibArray(const Encoding& e, const ArrayData& d,
-                                          const ArrayLayout& values, const std::string& what,
-                                          const Refusal& fail) {
-  const int64_t hs = e.headerSize, need = values.dims.product() * int64_t(values.valueSize);
-  const ZlibHeader z = readZlibHeader(e, d, need, what, fail);
-  std::shared_ptr<ByteFile> header = e.file;
-  if (d.base64) header = std::make_shared<Base64File>(e.file, d.start, z.headerBytes, what);
-  auto sizes = headerWords(*header, (d.base64 ? 0 : d.start) + 3 * hs, z.blocks, e, fail);
-  const int64_t availBytes = d.base64 ? d.avail / 4 * 3 : d.avail;
-  const std::string held = std::to_string(d.avail) + (d.base64 ? " base64 characters" : " bytes");
-  int64_t packed = 0;
-  for (int64_t s : sizes) {
-    if (s > int64_t(compressBound(uLong(std::min(z.blockSize, need)))))
-      fail("its " + what + " has a zlib block of " + std::to_string(s) +
-           " bytes, more than zlib makes of " + std::to_string(std::min(z.blockSize, need)));
-    packed += s;
-    if (packed > availBytes)
-      fail("its " + what + " has zlib blocks of more than the " + held +
-           " the file holds (the file is truncated)");
-  }
-  checkArrayLength(
-      d, d.base64 ? base64Chars(z.headerBytes) + base64Chars(packed) : z.headerBytes + packed, what,
-      fail);
-  std::shared_ptr<ByteFile> data = e.file;
-  int64_t dataStart = d.start + z.headerBytes;
-  if (d.base64) {
-    data = std::make_shared<Base64File>(e.file, d.start + base64Chars(z.headerBytes), packed, what);
-    dataStart = 0;
-  }
-  auto inflated =
-      std::make_shared<ZlibBlockFile>(data, dataStart, std::move(sizes), z.blockSize, need, what);
-  return std::make_unique<BinaryValues>(inflated, values);
-}
-
-std::unique_ptr<ValueArray> openArray(const Encoding& e, const XmlArray& a, const Vec3i& dims,
-                                      ScalarType type, const std::string& what,
-                                      const Refusal& fail) {
-  const std::string format = attribute(a.attrs, "format", "");
-  const int64_t count = dims.product();
-  if (format == "ascii") {
-    if (a.words != count)
-      fail("its " + what + " has " + std::to_string(a.words) + " ascii values, but its piece has " +
-           std::to_string(count));
-    return std::make_unique<TextValues>(e.file, a.contentStart, dims, type, '<',
-                                        "'" + e.file->path() + "' " + what);
-  }
-  if (format != "binary" && format != "appended")
-    fail("its " + what + " has the format '" + format + "', not ascii, binary or appended");
-  const bool zlib = e.compressor == "vtkZLibDataCompressor";
-  if (!e.compressor.empty() && !zlib)
-    fail("its data are compressed with " + e.compressor +
-         ", and brickray reads uncompressed and vtkZLibDataCompressor data only; rewrite it with "
-         "SetCompressorTypeToZLib() or SetCompressorTypeToNone()");
-  const ArrayData d = locateArray(e, a, format, what, fail);
-  const ArrayLayout values{0, dims, scalarSize(type), e.swap};
-  return zlib ? openZlibArray(e, d, values, what, fail) : openPlainArray(e, d, values, what, fail);
-}
-
-// ---- The source: pieces assembled by their extents, axes flipped by negative directions ----
 
 struct Piece {
   Box3i box;  // value indices of the whole image this piece holds
@@ -527,15 +155,10 @@ bool covers(std::vector<Box3i> boxes, const Box3i& whole, int axis = 2) {
   return true;
 }
 
-}  // namespace
-
-std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions& options) {
-  const Refusal fail{path};
+// The file's own attributes (VTKFile): what it holds and how its arrays are stored.
+Encoding checkFile(const XmlHeader& h, std::shared_ptr<PlainFile> file, const Refusal& fail) {
   Encoding e;
-  e.file = std::make_shared<PlainFile>(path);
-  const XmlHeader h = parseHeader(*e.file, fail);
-
-  // The file's own attributes.
+  e.file = std::move(file);
   if (h.root != "VTKFile")
     fail("its root element is <" + h.root + ">, not <VTKFile>, so it is not a VTK XML file");
   const std::string type = attribute(h.file, "type", "");
@@ -566,56 +189,75 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions
     if (c.get() != '_') fail("its AppendedData does not start with '_'");
     e.appendedStart = c.pos();
   }
+  return e;
+}
 
-  // The grid: WholeExtent (point indices), Origin, Spacing, Direction.
+// `n` numbers of attribute `key` (fallback when absent).
+std::vector<double> numbers(const Attributes& a, const std::string& key, size_t n,
+                            const std::string& fallback, const Refusal& fail) {
+  const std::string text = attribute(a, key, fallback);
+  const auto words = splitWords(text);
+  std::vector<double> v;
+  for (const std::string& w : words)
+    if (auto d = parseDouble(w)) v.push_back(*d);
+  if (text.empty() || v.size() != n || words.size() != n)
+    fail("its " + key + " is '" + text + "' but must be " + std::to_string(n) + " numbers");
+  return v;
+}
+
+// An extent attribute: point indices, inclusive in the file, half-open here.
+Box3i extent(const Attributes& attrs, const std::string& key, const Refusal& fail) {
+  const auto v = numbers(attrs, key, 6, "", fail);
+  Box3i b;
+  for (int a = 0; a < 3; ++a) {
+    if (v[2 * a] != std::floor(v[2 * a]) || v[2 * a + 1] != std::floor(v[2 * a + 1]) ||
+        std::fabs(v[2 * a]) > 1e9 || std::fabs(v[2 * a + 1]) > 1e9)
+      fail("its " + key + " must be six integers");
+    b.lo[a] = int64_t(v[2 * a]);
+    b.hi[a] = int64_t(v[2 * a + 1]) + 1;
+  }
+  return b;
+}
+
+// The grid of the ImageData: WholeExtent (point indices), Origin, Spacing, Direction.
+struct Grid {
+  Box3i whole;
+  std::vector<double> origin, spacing, direction;
+};
+Grid describeGrid(const XmlHeader& h, const Refusal& fail) {
   if (!h.hasImage) fail("it has no ImageData element");
-  auto numbers = [&](const Attributes& a, const std::string& key, size_t n,
-                     const std::string& fallback) {
-    const std::string text = attribute(a, key, fallback);
-    const auto words = splitWords(text);
-    std::vector<double> v;
-    for (const std::string& w : words)
-      if (auto d = parseDouble(w)) v.push_back(*d);
-    if (text.empty() || v.size() != n || words.size() != n)
-      fail("its " + key + " is '" + text + "' but must be " + std::to_string(n) + " numbers");
-    return v;
-  };
-  auto extent = [&](const Attributes& attrs, const std::string& key) {
-    const auto v = numbers(attrs, key, 6, "");
-    Box3i b;  // point indices, inclusive in the file, half-open here
-    for (int a = 0; a < 3; ++a) {
-      if (v[2 * a] != std::floor(v[2 * a]) || v[2 * a + 1] != std::floor(v[2 * a + 1]) ||
-          std::fabs(v[2 * a]) > 1e9 || std::fabs(v[2 * a + 1]) > 1e9)
-        fail("its " + key + " must be six integers");
-      b.lo[a] = int64_t(v[2 * a]);
-      b.hi[a] = int64_t(v[2 * a + 1]) + 1;
-    }
-    return b;
-  };
-  const Box3i whole = extent(h.image, "WholeExtent");
-  if (whole.empty())
+  Grid g;
+  g.whole = extent(h.image, "WholeExtent", fail);
+  if (g.whole.empty())
     fail("its WholeExtent '" + attribute(h.image, "WholeExtent", "") + "' is empty");
-  const auto origin = numbers(h.image, "Origin", 3, "0 0 0");
-  const auto spacing = numbers(h.image, "Spacing", 3, "1 1 1");
-  const auto direction = numbers(h.image, "Direction", 9, "1 0 0 0 1 0 0 0 1");
+  g.origin = numbers(h.image, "Origin", 3, "0 0 0", fail);
+  g.spacing = numbers(h.image, "Spacing", 3, "1 1 1", fail);
+  g.direction = numbers(h.image, "Direction", 9, "1 0 0 0 1 0 0 0 1", fail);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) {
-      const double d = direction[size_t(3 * r + c)];
+      const double d = g.direction[size_t(3 * r + c)];
       if (r == c ? std::fabs(std::fabs(d) - 1) > 1e-9 : std::fabs(d) > 1e-9)
         fail("its Direction '" + attribute(h.image, "Direction", "") +
              "' is not axis-aligned; brickray reads image data whose Direction is the identity "
              "or flips axes (diagonal 1 or -1)");
     }
   for (int a = 0; a < 3; ++a)
-    if (spacing[size_t(a)] == 0) fail("its Spacing has a zero");
+    if (g.spacing[size_t(a)] == 0) fail("its Spacing has a zero");
+  return g;
+}
 
-  // The variables: one-component arrays of a type brickray reads, point data first.
+struct Variable {
+  std::string name;
+  bool cell;
+  ScalarType type;
+};
+
+// The variables (one-component arrays of a type brickray reads, point data first, listed in
+// info.variables) and the one to read: --var, else the active Scalars of the point (else cell)
+// data, else the first.
+Variable chooseVariable(const XmlHeader& h, const OpenOptions& options, const std::string& path,
+                        VolumeInfo& info, const Refusal& fail) {
   if (h.pieces.empty()) fail("its ImageData has no Piece");
-  struct Variable {
-    std::string name;
-    bool cell;
-    ScalarType type;
-  };
   std::vector<Variable> vars;
   std::map<std::string, std::string> unreadable;
   for (const XmlArray& a : h.pieces[0].arrays) {
@@ -638,9 +280,8 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions
     fail(why.empty() ? "its first Piece has no PointData or CellData array"
                      : "it has no one-component array of a type brickray reads (" + why + ")");
   }
-  VolumeInfo info;
   for (const auto& v : vars) info.variables.push_back(v.name);
-  Variable chosen = vars.front();  // else the active Scalars of the point (else cell) data
+  Variable chosen = vars.front();
   for (const auto& v : vars)
     if (v.name == h.pieces[0].scalars[v.cell] && v.cell == vars.front().cell) {
       chosen = v;
@@ -656,12 +297,16 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions
     for (const auto& v : vars)
       if (v.name == options.variable) chosen = v;
   }
-  const bool cell = chosen.cell;
-  info.variable = chosen.name;
-  info.type = chosen.type;
-  info.centering = cell ? Centering::Zonal : Centering::Nodal;
+  return chosen;
+}
 
-  // Value boxes: points as they are, cells one fewer per axis (one on a flat axis).
+// Each piece's array of the chosen variable, checked against its extent, at its value box
+// (points as they are, cells one fewer per axis, one on a flat axis); together they must cover
+// the image. `format` gets the arrays' encoding.
+std::vector<Piece> assemblePieces(const XmlHeader& h, const Encoding& e, const Box3i& whole,
+                                  const VolumeInfo& info, std::string& format,
+                                  const Refusal& fail) {
+  const bool cell = info.centering == Centering::Zonal;
   const Vec3i points = whole.size();
   auto valueBox = [&](const Box3i& p) {
     Box3i b;
@@ -672,15 +317,11 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions
     }
     return b;
   };
-  for (int a = 0; a < 3; ++a) info.dims[a] = cell ? std::max<int64_t>(points[a] - 1, 1) : points[a];
-  if (!checkedBytes(info.dims, 8)) fail("its WholeExtent is too large");
-
   std::vector<Piece> pieces;
   std::vector<Box3i> boxes;
-  std::string format;
   for (size_t i = 0; i < h.pieces.size(); ++i) {
     const XmlPiece& xp = h.pieces[i];
-    const Box3i pb = extent(xp.attrs, "Extent");
+    const Box3i pb = extent(xp.attrs, "Extent", fail);
     if (!Box3i{whole.lo, whole.hi}.contains(pb) && !pb.empty())
       fail("its Piece " + std::to_string(i) + " Extent '" + attribute(xp.attrs, "Extent", "") +
            "' lies outside its WholeExtent");
@@ -710,30 +351,58 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions
   }
   if (!covers(std::move(boxes), Box3i{{0, 0, 0}, info.dims}))
     fail("its Pieces do not cover its WholeExtent '" + attribute(h.image, "WholeExtent", "") + "'");
+  return pieces;
+}
+
+// The time ParaView records in the FieldData array TimeValue: one Float32 or Float64 value.
+std::vector<double> readTime(const XmlHeader& h, const Encoding& e, const Refusal& fail) {
+  const auto timeType = h.time ? xmlType(attribute(h.time->attrs, "type", "")) : std::nullopt;
+  if (!timeType || !isFloating(*timeType) ||
+      attribute(h.time->attrs, "NumberOfTuples", "1") != "1" ||
+      attribute(h.time->attrs, "NumberOfComponents", "1") != "1")
+    return {};
+  double t[1] = {0};
+  float f[1] = {0};
+  const bool wide = *timeType == ScalarType::Float64;
+  openArray(e, *h.time, {1, 1, 1}, *timeType, "FieldData array 'TimeValue'", fail)
+      ->read({{0, 0, 0}, {1, 1, 1}}, wide ? static_cast<void*>(t) : static_cast<void*>(f));
+  return {wide ? t[0] : double(f[0])};
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openVti(const std::string& path, const OpenOptions& options) {
+  const Refusal fail{path};
+  auto file = std::make_shared<PlainFile>(path);
+  const XmlHeader h = parseHeader(*file, fail);
+  const Encoding e = checkFile(h, file, fail);
+  const Grid g = describeGrid(h, fail);
+
+  VolumeInfo info;
+  const Variable chosen = chooseVariable(h, options, path, info, fail);
+  info.variable = chosen.name;
+  info.type = chosen.type;
+  info.centering = chosen.cell ? Centering::Zonal : Centering::Nodal;
+  const Vec3i points = g.whole.size();
+  for (int a = 0; a < 3; ++a)
+    info.dims[a] = chosen.cell ? std::max<int64_t>(points[a] - 1, 1) : points[a];
+  if (!checkedBytes(info.dims, 8)) fail("its WholeExtent is too large");
+  std::string format;
+  std::vector<Piece> pieces = assemblePieces(h, e, g.whole, info, format, fail);
 
   // World placement: point (i,j,k) of the extent lies at Origin + Direction * (ijk * Spacing).
   bool flip[3];
   for (int a = 0; a < 3; ++a) {
-    const double step = direction[size_t(4 * a)] * spacing[size_t(a)];
+    const double step = g.direction[size_t(4 * a)] * g.spacing[size_t(a)];
     flip[a] = step < 0;
     info.spacing[a] = std::fabs(step);
-    info.origin[a] = origin[size_t(a)] + step * double(flip[a] ? whole.hi[a] - 1 : whole.lo[a]);
+    info.origin[a] =
+        g.origin[size_t(a)] + step * double(flip[a] ? g.whole.hi[a] - 1 : g.whole.lo[a]);
   }
   info.timeSteps = 1;  // one .vti holds one time step (a series is a .pvd of many files)
   info.timeStep = 0;
-  // The time ParaView records in the FieldData array TimeValue: one Float32 or Float64 value.
-  std::vector<double> time;
-  const auto timeType = h.time ? xmlType(attribute(h.time->attrs, "type", "")) : std::nullopt;
-  if (timeType && isFloating(*timeType) && attribute(h.time->attrs, "NumberOfTuples", "1") == "1" &&
-      attribute(h.time->attrs, "NumberOfComponents", "1") == "1") {
-    double t[1] = {0};
-    float f[1] = {0};
-    const bool wide = *timeType == ScalarType::Float64;
-    openArray(e, *h.time, {1, 1, 1}, *timeType, "FieldData array 'TimeValue'", fail)
-        ->read({{0, 0, 0}, {1, 1, 1}}, wide ? static_cast<void*>(t) : static_cast<void*>(f));
-    time = {wide ? t[0] : double(f[0])};
-  }
-  return std::make_unique<VtiSource>(path, info, std::move(pieces), flip, format, time);
+  return std::make_unique<VtiSource>(path, info, std::move(pieces), flip, format,
+                                     readTime(h, e, fail));
 }
 
 }  // namespace br
