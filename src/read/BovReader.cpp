@@ -210,12 +210,9 @@ std::optional<std::string> formatBrickletName(const std::string& pattern, int64_
   return out;
 }
 
-}  // namespace
-
-std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions&) {
-  BovHeader h(path);
-  VolumeInfo info;
-
+// The grid and the stored values: DATA_SIZE, DATA_FORMAT, CENTERING, DATA_ENDIAN, BRICK_ORIGIN
+// and BRICK_SIZE into info; true when the data are big-endian.
+bool describeGrid(const BovHeader& h, VolumeInfo& info) {
   // Refuse what would change the grid or the meaning of the values.
   if (const std::string* c = h.find("DATA_COMPONENTS"); c && *c != "1")
     h.fail("DATA_COMPONENTS is " + *c + ", but brickray reads one scalar per value");
@@ -257,13 +254,18 @@ std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions
     int64_t steps = info.centering == Centering::Zonal ? info.dims[a] : info.dims[a] - 1;
     info.spacing[a] = size[a] / double(steps > 0 ? steps : 1);
   }
+  return bigEndian;
+}
+
+// What the values mean and where they start: BYTE_OFFSET (returned), TIME, VARIABLE and the
+// byte range VARIABLE_MIN/MAX.
+int64_t describeValues(const BovHeader& h, VolumeInfo& info, std::vector<double>& time) {
   int64_t offset = 0;
   if (const std::string* o = h.find("BYTE_OFFSET")) {
     auto v = parseInt64(*o);
     if (!v || *v < 0) h.fail("BYTE_OFFSET is '" + *o + "' but must be a non-negative integer");
     offset = *v;
   }
-  std::vector<double> time;
   if (const std::string* t = h.find("TIME")) {
     auto v = parseDouble(*t);
     if (!v) h.fail("TIME is '" + *t + "' but must be a number");
@@ -292,7 +294,15 @@ std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions
     info.valueOffset = *l;
   }
 
-  const std::string& dataName = h.require("DATA_FILE");
+  return offset;
+}
+
+// DATA_BRICKLETS without DIVIDE_BRICK: the bricklets' files, each checked to hold its values;
+// nullptr when the data are one file.
+std::unique_ptr<VolumeSource> openBricklets(const BovHeader& h, const std::string& path,
+                                            const std::string& dataName, VolumeInfo& info,
+                                            int64_t offset, bool bigEndian,
+                                            std::vector<double>& time) {
   // DIVIDE_BRICK: true keeps one data file (the bricklets only told VisIt how to divide it).
   bool divide = false;
   if (const std::string* d = h.find("DIVIDE_BRICK")) {
@@ -301,43 +311,56 @@ std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions
       h.fail("DIVIDE_BRICK is '" + *d + "' but must be true or false");
     divide = u == "TRUE" || u == "1";
   }
-  if (const std::string* b = h.find("DATA_BRICKLETS"); b && !divide) {
-    auto words = splitWords(*b);
-    Vec3i bricklet;
-    for (int a = 0; a < 3; ++a) {
-      auto n = words.size() == 3 ? parseInt64(words[a]) : std::nullopt;
-      if (!n || *n < 1 || info.dims[a] % *n != 0)
-        h.fail("DATA_BRICKLETS is '" + *b +
-               "' but must be three positive integers that divide "
-               "DATA_SIZE " +
-               dimsText(info.dims));
-      bricklet[a] = *n;
-    }
-    const Vec3i grid{info.dims.x / bricklet.x, info.dims.y / bricklet.y, info.dims.z / bricklet.z};
-    if (grid.product() > 1000000) h.fail("DATA_BRICKLETS makes more than a million bricklet files");
-    auto need = checkedBytes(bricklet, int64_t(scalarSize(info.type)));
-    if (!need || *need > INT64_MAX - offset) h.fail("DATA_BRICKLETS is too large");
-    std::vector<std::string> files;
-    for (int64_t i = 0; i < grid.product(); ++i) {
-      auto name = formatBrickletName(dataName, i);
-      if (!name)
-        h.fail("DATA_FILE '" + dataName +
-               "' must be a pattern with one integer conversion such "
-               "as %d or %04d, which numbers the DATA_BRICKLETS files");
-      const std::string file = (*name)[0] == '/' ? *name : parentFolder(path) + *name;
-      struct stat st {};
-      if (::stat(file.c_str(), &st) != 0)
-        h.fail("its bricklet file '" + file + "' cannot be opened (" + std::strerror(errno) + ")");
-      if (!S_ISREG(st.st_mode) || int64_t(st.st_size) < offset + *need)
-        h.fail("its bricklet file '" + file + "' has " + std::to_string(int64_t(st.st_size)) +
-               " bytes, but BYTE_OFFSET " + std::to_string(offset) + " plus " + dimsText(bricklet) +
-               " " + scalarName(info.type) + " values need " + std::to_string(offset + *need));
-      files.push_back(file);
-    }
-    ArrayLayout layout{offset, bricklet, scalarSize(info.type), bigEndian == hostIsLittleEndian()};
-    return std::make_unique<BovBrickletSource>(std::move(files), info, bricklet, layout,
-                                               std::move(time));
+  const std::string* b = h.find("DATA_BRICKLETS");
+  if (!b || divide) return nullptr;
+  auto words = splitWords(*b);
+  Vec3i bricklet;
+  for (int a = 0; a < 3; ++a) {
+    auto n = words.size() == 3 ? parseInt64(words[a]) : std::nullopt;
+    if (!n || *n < 1 || info.dims[a] % *n != 0)
+      h.fail("DATA_BRICKLETS is '" + *b +
+             "' but must be three positive integers that divide "
+             "DATA_SIZE " +
+             dimsText(info.dims));
+    bricklet[a] = *n;
   }
+  const Vec3i grid{info.dims.x / bricklet.x, info.dims.y / bricklet.y, info.dims.z / bricklet.z};
+  if (grid.product() > 1000000) h.fail("DATA_BRICKLETS makes more than a million bricklet files");
+  auto need = checkedBytes(bricklet, int64_t(scalarSize(info.type)));
+  if (!need || *need > INT64_MAX - offset) h.fail("DATA_BRICKLETS is too large");
+  std::vector<std::string> files;
+  for (int64_t i = 0; i < grid.product(); ++i) {
+    auto name = formatBrickletName(dataName, i);
+    if (!name)
+      h.fail("DATA_FILE '" + dataName +
+             "' must be a pattern with one integer conversion such "
+             "as %d or %04d, which numbers the DATA_BRICKLETS files");
+    const std::string file = (*name)[0] == '/' ? *name : parentFolder(path) + *name;
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0)
+      h.fail("its bricklet file '" + file + "' cannot be opened (" + std::strerror(errno) + ")");
+    if (!S_ISREG(st.st_mode) || int64_t(st.st_size) < offset + *need)
+      h.fail("its bricklet file '" + file + "' has " + std::to_string(int64_t(st.st_size)) +
+             " bytes, but BYTE_OFFSET " + std::to_string(offset) + " plus " + dimsText(bricklet) +
+             " " + scalarName(info.type) + " values need " + std::to_string(offset + *need));
+    files.push_back(file);
+  }
+  ArrayLayout layout{offset, bricklet, scalarSize(info.type), bigEndian == hostIsLittleEndian()};
+  return std::make_unique<BovBrickletSource>(std::move(files), info, bricklet, layout,
+                                             std::move(time));
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openBov(const std::string& path, const OpenOptions&) {
+  BovHeader h(path);
+  VolumeInfo info;
+  const bool bigEndian = describeGrid(h, info);
+  std::vector<double> time;
+  const int64_t offset = describeValues(h, info, time);
+  const std::string& dataName = h.require("DATA_FILE");
+  if (auto bricklets = openBricklets(h, path, dataName, info, offset, bigEndian, time))
+    return bricklets;
   const std::string dataPath = dataName[0] == '/' ? dataName : parentFolder(path) + dataName;
   // Name the header in the message when its data file is missing, the usual mistake.
   struct stat st {};
