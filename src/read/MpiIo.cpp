@@ -92,6 +92,41 @@ std::string mpiMessage(int code) {
   return m;
 }
 
+// Opens path on every rank of comm with the hints of io.mode (two-phase collective buffering on
+// for collective reads, data sieving for independent ones). Opening is collective but may fail
+// on some ranks only: they agree, so none reads alone, and all throw the same error.
+MPI_File openCollectively(MPI_Comm comm, const std::string& path, const IoContext& io,
+                          MPI_Info& info) {
+  MPI_Info_create(&info);
+  MPI_Info_set(info, "romio_cb_read", io.mode == IoMode::Collective ? "enable" : "disable");
+  MPI_File fh = MPI_FILE_NULL;
+  const int rc = MPI_File_open(comm, path.c_str(), MPI_MODE_RDONLY, info, &fh);
+  std::string error;
+  if (rc != MPI_SUCCESS)
+    error = "'" + path + "' cannot be opened for MPI-IO: " + mpiMessage(rc) + ".";
+  const Verdict opened =
+      io.comm->firstFailure(error.empty() ? Verdict{} : Verdict{Verdict::Kind::Input, error});
+  if (opened.failed()) {
+    if (fh != MPI_FILE_NULL) MPI_File_close(&fh);
+    MPI_Info_free(&info);
+    throw InputError(opened.message);
+  }
+  return fh;
+}
+
+// Puts one call's values where they belong: the target's rows out of the whole rows read into
+// `bounce` (a sieved piece; null otherwise, the values are in place), in native byte order.
+void deliver(const MpiPiece& p, const char* bounce, const ArrayLayout& layout) {
+  const int64_t vs = int64_t(layout.valueSize);
+  if (bounce) {
+    const int64_t sx = p.target.size().x, rows = p.target.count() / sx;
+    for (int64_t row = 0; row < rows; ++row)
+      std::memcpy(p.dst + row * sx * vs, bounce + (row * layout.dims.x + p.target.lo.x) * vs,
+                  size_t(sx * vs));
+  }
+  if (layout.swapBytes) swapBytes(p.dst, p.target.count(), layout.valueSize);
+}
+
 }  // namespace
 
 void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
@@ -104,32 +139,14 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
     throw InputError("'" + path +
                      "' has more than 2^31 values along an axis, which MPI-IO "
                      "subarrays cannot describe; use --io independent.");
-  const int64_t vs = int64_t(layout.valueSize), nx = layout.dims.x;
+  const int64_t vs = int64_t(layout.valueSize);
   const std::vector<MpiPiece> pieces =
       planMpiPieces(reads, layout.dims, vs, kPieceBytes, kSieveBytes, INT_MAX);
   std::vector<char> bounce;
-
-  // Two-phase collective buffering on for collective reads; data sieving for independent ones.
   MPI_Info info;
-  MPI_Info_create(&info);
-  if (io.mode == IoMode::Collective) {
-    MPI_Info_set(info, "romio_cb_read", "enable");
-  } else {
-    MPI_Info_set(info, "romio_cb_read", "disable");
-  }
-  MPI_File fh = MPI_FILE_NULL;
-  int rc = MPI_File_open(comm, path.c_str(), MPI_MODE_RDONLY, info, &fh);
+  const MPI_File fh = openCollectively(comm, path, io, info);
   std::string error;
-  if (rc != MPI_SUCCESS)
-    error = "'" + path + "' cannot be opened for MPI-IO: " + mpiMessage(rc) + ".";
-  // Opening is collective but may fail on some ranks only: agree, so none reads alone.
-  const Verdict opened =
-      io.comm->firstFailure(error.empty() ? Verdict{} : Verdict{Verdict::Kind::Input, error});
-  if (opened.failed()) {
-    if (fh != MPI_FILE_NULL) MPI_File_close(&fh);
-    MPI_Info_free(&info);
-    throw InputError(opened.message);
-  }
+  int rc = MPI_SUCCESS;
 
   MPI_Datatype value;
   MPI_Type_contiguous(int(layout.valueSize), MPI_BYTE, &value);
@@ -173,17 +190,12 @@ void readBoxesMpiIo(const std::string& path, const ArrayLayout& layout,
       error = "'" + path + "' ended early: MPI-IO read " + std::to_string(got) + " of " +
               std::to_string(count) + " values of a brick.";
     if (!error.empty()) continue;
-    if (sieved) {  // the target's rows out of the whole rows read
-      const int64_t sx = p->target.size().x, rows = p->target.count() / sx;
-      for (int64_t row = 0; row < rows; ++row)
-        std::memcpy(p->dst + row * sx * vs, bounce.data() + (row * nx + p->target.lo.x) * vs,
-                    size_t(sx * vs));
-    }
-    if (layout.swapBytes) swapBytes(p->dst, p->target.count(), layout.valueSize);
+    deliver(*p, sieved ? bounce.data() : nullptr, layout);
     io.addProgress(p->target.count() * vs);
   }
   MPI_Type_free(&value);
-  MPI_File_close(&fh);
+  MPI_File close = fh;
+  MPI_File_close(&close);
   MPI_Info_free(&info);
   if (!error.empty()) throw InputError(error);
 }
