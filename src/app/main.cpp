@@ -1,5 +1,5 @@
-// brickray command line: render, bench, info. Errors become one sentence on stderr and exit 2
-// (usage) or 1 (input/output); internal invariant failures exit 3.
+// brickray command line: render, bench, info, compare. Errors become one sentence on stderr and
+// exit 2 (usage) or 1 (input/output); internal invariant failures exit 3.
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
@@ -61,77 +61,65 @@ void addCommon(CLI::App* c, br::Options& o) {
   c->add_flag("--quiet,-q", o.quiet, "print only errors");
 }
 
-// threadsAllowed false: one thread per rank whatever --threads says (MPI_THREAD_SINGLE).
-int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
-  const bool root = comm.rank() == 0;
-  CLI::App app{"brickray: data-distributed volume rendering of structured scientific volumes"};
-  app.require_subcommand(1);
-  br::Options o;
-  auto* render = app.add_subcommand("render", "render one image");
-  addCommon(render, o);
-  auto* bench =
-      app.add_subcommand("bench", "the frame-rate protocol: first frame, then N rotating frames");
-  addCommon(bench, o);
-  bench->add_option("--frames", o.frames, "timed frames (default 36)");
+struct InfoArgs {
+  std::string input;
+  br::OpenOptions open;
+};
+
+CLI::App* addInfo(CLI::App& app, InfoArgs& a) {
   auto* info = app.add_subcommand("info", "print a volume's metadata");
-  std::string infoInput;
-  br::OpenOptions infoOpen;
-  info->add_option("INPUT", infoInput, "file or builtin:NAME")->required();
-  info->add_option("--var", infoOpen.variable, "variable");
-  info->add_option("--time", infoOpen.timeStep, "time step");
-  auto* compare = app.add_subcommand("compare", "compare two PNG images channel by channel");
-  std::string imgA, imgB, diffOut;
+  info->add_option("INPUT", a.input, "file or builtin:NAME")->required();
+  info->add_option("--var", a.open.variable, "variable");
+  info->add_option("--time", a.open.timeStep, "time step");
+  return info;
+}
+
+struct CompareArgs {
+  std::string a, b, diff;
   int tolerance = 1;
-  compare->add_option("A", imgA, "first PNG")->required();
-  compare->add_option("B", imgB, "second PNG")->required();
+};
+
+CLI::App* addCompare(CLI::App& app, CompareArgs& a) {
+  auto* compare = app.add_subcommand("compare", "compare two PNG images channel by channel");
+  compare->add_option("A", a.a, "first PNG")->required();
+  compare->add_option("B", a.b, "second PNG")->required();
   compare
-      ->add_option("--tolerance", tolerance,
+      ->add_option("--tolerance", a.tolerance,
                    "largest allowed difference in 8-bit levels (default 1)")
       ->check(CLI::Range(0, 255));
-  compare->add_option("--diff", diffOut, "write the amplified difference as a PNG");
-  // Every rank parses the same command line, so every rank reaches the same verdict here.
-  if (argc > 1 && argv[1][0] != '-') {
-    std::string cmd = argv[1];
-    if (cmd != "render" && cmd != "bench" && cmd != "info" && cmd != "compare") {
-      if (root)
-        std::cerr << "brickray: unknown command '" << cmd
-                  << "'; the commands are render, bench, info and compare (see brickray --help)\n";
-      return 2;
-    }
-  }
+  compare->add_option("--diff", a.diff, "write the amplified difference as a PNG");
+  return compare;
+}
+
+// Exit 0 when every channel of every pixel is within the tolerance, 4 when not.
+int runCompare(const CompareArgs& c) {
+  br::ImageLevels a = br::readPngLevels(c.a), b = br::readPngLevels(c.b);
+  br::ImageDiff d = br::imageDiff(a, b, c.tolerance);
+  if (!c.diff.empty()) br::writeDiffPng(a, b, c.diff);
+  std::cout << "max difference " << d.maxDiff << " level(s), " << d.pixelsOver << " pixel(s) over "
+            << c.tolerance << "\n";
+  return d.maxDiff <= c.tolerance ? 0 : 4;
+}
+
+// CLI11 would call an unknown first word a stray positional argument: say what it is instead.
+bool knownCommand(int argc, char** argv, bool root) {
+  if (argc < 2 || argv[1][0] == '-') return true;
+  std::string cmd = argv[1];
+  if (cmd == "render" || cmd == "bench" || cmd == "info" || cmd == "compare") return true;
+  if (root)
+    std::cerr << "brickray: unknown command '" << cmd
+              << "'; the commands are render, bench, info and compare (see brickray --help)\n";
+  return false;
+}
+
+// Runs step and turns what it throws into the exit status: 2 usage, 1 input or output, 3 an
+// internal error. Library errors were agreed on by every rank, so rank 0 alone prints them;
+// anything else may have left other ranks in a collective, so the job is ended.
+template <typename F>
+int exitStatusOf(br::Communicator& comm, F&& step) {
+  const bool root = comm.rank() == 0;
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return root ? app.exit(e) : 0;
-  } catch (const CLI::CallForAllHelp& e) {
-    return root ? app.exit(e) : 0;
-  } catch (const CLI::ParseError& e) {
-    if (root) std::cerr << "brickray: " << e.what() << " (see brickray --help)\n";
-    return 2;
-  }
-  try {
-    if (*info) {
-      if (root) br::printInfo(infoInput, infoOpen, std::cout);
-      return 0;
-    }
-    if (*compare) {
-      if (!root) return 0;
-      br::ImageLevels a = br::readPngLevels(imgA), b = br::readPngLevels(imgB);
-      br::ImageDiff d = br::imageDiff(a, b, tolerance);
-      if (!diffOut.empty()) br::writeDiffPng(a, b, diffOut);
-      std::cout << "max difference " << d.maxDiff << " level(s), " << d.pixelsOver
-                << " pixel(s) over " << tolerance << "\n";
-      return d.maxDiff <= tolerance ? 0 : 4;
-    }
-    br::agree(comm, [&] { br::validate(o); });
-    if (!threadsAllowed) {
-      if (root && !o.quiet)
-        std::cerr << "brickray: note: this MPI provides MPI_THREAD_SINGLE only (brickray needs "
-                     "MPI_THREAD_FUNNELED for threads): running one thread per rank.\n";
-      o.threads = 1;
-      o.scene.showProgress = false;
-    }
-    return *render ? br::runRender(o, comm) : br::runBench(o, comm);
+    return step();
   } catch (const br::UsageError& e) {
     if (root) std::cerr << "brickray: " << e.what() << "\n";
     return 2;
@@ -148,6 +136,52 @@ int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
     if (comm.size() > 1) std::abort();
     return 3;
   }
+}
+
+// threadsAllowed false: one thread per rank whatever --threads says (MPI_THREAD_SINGLE).
+int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
+  const bool root = comm.rank() == 0;
+  CLI::App app{"brickray: data-distributed volume rendering of structured scientific volumes"};
+  app.require_subcommand(1);
+  br::Options o;
+  auto* render = app.add_subcommand("render", "render one image");
+  addCommon(render, o);
+  auto* bench =
+      app.add_subcommand("bench", "the frame-rate protocol: first frame, then N rotating frames");
+  addCommon(bench, o);
+  bench->add_option("--frames", o.frames, "timed frames (default 36)");
+  InfoArgs infoArgs;
+  auto* info = addInfo(app, infoArgs);
+  CompareArgs compareArgs;
+  auto* compare = addCompare(app, compareArgs);
+  // Every rank parses the same command line, so every rank reaches the same verdict here.
+  if (!knownCommand(argc, argv, root)) return 2;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return root ? app.exit(e) : 0;
+  } catch (const CLI::CallForAllHelp& e) {
+    return root ? app.exit(e) : 0;
+  } catch (const CLI::ParseError& e) {
+    if (root) std::cerr << "brickray: " << e.what() << " (see brickray --help)\n";
+    return 2;
+  }
+  return exitStatusOf(comm, [&] {
+    if (*info) {
+      if (root) br::printInfo(infoArgs.input, infoArgs.open, std::cout);
+      return 0;
+    }
+    if (*compare) return root ? runCompare(compareArgs) : 0;
+    br::agree(comm, [&] { br::validate(o); });
+    if (!threadsAllowed) {
+      if (root && !o.quiet)
+        std::cerr << "brickray: note: this MPI provides MPI_THREAD_SINGLE only (brickray needs "
+                     "MPI_THREAD_FUNNELED for threads): running one thread per rank.\n";
+      o.threads = 1;
+      o.scene.showProgress = false;
+    }
+    return *render ? br::runRender(o, comm) : br::runBench(o, comm);
+  });
 }
 
 }  // namespace
