@@ -62,6 +62,15 @@ void appendExchangeRounds(Schedule& s, const std::vector<int>& members,
   int stride = 1;  // member v's digit i is (v / stride) % radices[i]
   for (int k : radices) {
     Round round;
+    // Sized first: direct-send over 32K ranks lists ~10^8 transfers, which growing by doubling
+    // would copy and page in about twice over (docs/perf.md, the simulator).
+    size_t transfers = 0;
+    for (int base = 0; base < n; ++base) {
+      if ((base / stride) % k != 0) continue;
+      for (int j = 0; j < k; ++j)
+        if (!splitRect(region[size_t(base)], k, j).empty()) transfers += size_t(k - 1);
+    }
+    round.transfers.reserve(transfers);
     for (int base = 0; base < n; ++base) {
       if ((base / stride) % k != 0) continue;  // visit each group once, from its member 0
       const Rect whole = region[size_t(base)];
