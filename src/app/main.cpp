@@ -1,11 +1,12 @@
-// brickray command line: render, bench, info, compare. Errors become one sentence on stderr and
-// exit 2 (usage) or 1 (input/output); internal invariant failures exit 3.
+// brickray command line: render, bench, info, compare, simulate. Errors become one sentence on
+// stderr and exit 2 (usage) or 1 (input/output); internal invariant failures exit 3.
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
 
 #include "app/Launcher.h"
 #include "app/Options.h"
+#include "app/Simulate.h"
 #include "app/Verdict.h"
 #include "composite/Compositor.h"
 #include "composite/MpiCommunicator.h"
@@ -91,6 +92,21 @@ CLI::App* addCompare(CLI::App& app, CompareArgs& a) {
   return compare;
 }
 
+CLI::App* addSimulate(CLI::App& app, br::SimulateArgs& a) {
+  auto* sim = app.add_subcommand(
+      "simulate", "replay a compositor's schedule over a network model (time and bytes a round)");
+  sim->add_option("--ranks", a.ranks, "rank count P (one rank a node)")->required();
+  sim->add_option("--image", a.image, "image size WxH (default 1024x933)");
+  sim->add_option("--compositor", a.compositor, "a scheduled compositor")->required();
+  sim->add_option("--active", a.active,
+                  "fraction of each partial image's pixels that are active "
+                  "(default 1)");
+  sim->add_option("--network", a.network,
+                  "network model JSON (bench/networks/*.json) or 'local' (default)");
+  sim->add_flag("--json", a.json, "print JSON instead of a table");
+  return sim;
+}
+
 // Exit 0 when every channel of every pixel is within the tolerance, 4 when not.
 int runCompare(const CompareArgs& c) {
   br::ImageLevels a = br::readPngLevels(c.a), b = br::readPngLevels(c.b);
@@ -105,10 +121,12 @@ int runCompare(const CompareArgs& c) {
 bool knownCommand(int argc, char** argv, bool root) {
   if (argc < 2 || argv[1][0] == '-') return true;
   std::string cmd = argv[1];
-  if (cmd == "render" || cmd == "bench" || cmd == "info" || cmd == "compare") return true;
+  if (cmd == "render" || cmd == "bench" || cmd == "info" || cmd == "compare" || cmd == "simulate")
+    return true;
   if (root)
-    std::cerr << "brickray: unknown command '" << cmd
-              << "'; the commands are render, bench, info and compare (see brickray --help)\n";
+    std::cerr
+        << "brickray: unknown command '" << cmd
+        << "'; the commands are render, bench, info, compare and simulate (see brickray --help)\n";
   return false;
 }
 
@@ -154,6 +172,8 @@ int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
   auto* info = addInfo(app, infoArgs);
   CompareArgs compareArgs;
   auto* compare = addCompare(app, compareArgs);
+  br::SimulateArgs simulateArgs;
+  auto* simulate = addSimulate(app, simulateArgs);
   // Every rank parses the same command line, so every rank reaches the same verdict here.
   if (!knownCommand(argc, argv, root)) return 2;
   try {
@@ -172,6 +192,7 @@ int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
       return 0;
     }
     if (*compare) return root ? runCompare(compareArgs) : 0;
+    if (*simulate) return root ? br::runSimulate(simulateArgs, std::cout) : 0;
     br::agree(comm, [&] { br::validate(o); });
     if (!threadsAllowed) {
       if (root && !o.quiet)

@@ -1,0 +1,104 @@
+// `brickray simulate`: parses the arguments, builds the schedule with the registry the
+// compositors use, simulates it and prints it.
+#include "app/Simulate.h"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "composite/Compositor.h"
+#include "composite/Simulator.h"
+#include "core/Error.h"
+
+namespace br {
+namespace {
+
+constexpr int kMaxRanks = 1 << 20;
+
+void imageSize(const std::string& s, int& w, int& h) {
+  long long a = 0, b = 0;
+  char x = 0, extra = 0;
+  const bool ok = std::sscanf(s.c_str(), "%lld%c%lld%c", &a, &x, &b, &extra) == 3 &&
+                  (x == 'x' || x == 'X') && a >= 1 && b >= 1 && a <= 32768 && b <= 32768;
+  if (!ok)
+    throw UsageError("--image must be WIDTHxHEIGHT from 1x1 to 32768x32768, not '" + s + "'");
+  w = int(a), h = int(b);
+}
+
+const ScheduleEntry& entryNamed(const std::string& name) {
+  std::string all;
+  for (const ScheduleEntry& e : scheduleRegistry()) {
+    if (name == e.name) return e;
+    all += (all.empty() ? "" : ", ") + std::string(e.name);
+  }
+  throw UsageError("simulate has no compositor '" + name + "'; expected one of " + all +
+                   " (auto chooses at run time and has no schedule of its own).");
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+void printTable(const SimulateArgs& a, const NetworkModel& net, const Simulation& sim,
+                std::ostream& out) {
+  out << a.compositor << ", " << a.ranks << " ranks, " << a.image << ", active "
+      << fmt("%g", a.active) << ", network " << net.name << "\n";
+  out << "round      messages          bytes  max-rank-bytes   wire-ms   link-ms  stretch  "
+         "blend-ms     time-ms  busiest link\n";
+  char b[240];
+  for (const SimulatedRound& r : sim.rounds) {
+    std::snprintf(b, sizeof b, "%-7s %11lld %14.0f %15.0f %9.4f %9.4f %8.2f %9.4f %11.4f",
+                  r.label.c_str(), (long long)r.messages, r.bytes, r.maxRankBytes,
+                  r.wireSeconds * 1e3, r.linkSeconds * 1e3, r.stretch, r.blendSeconds * 1e3,
+                  r.seconds * 1e3);
+    out << b << (r.busiestLink.empty() ? "" : "  " + r.busiestLink) << "\n";
+  }
+  std::snprintf(b, sizeof b, "%-7s %11lld %14.0f %65.4f\n", "total", (long long)sim.messages,
+                sim.bytes, sim.seconds * 1e3);
+  out << b;
+}
+
+void printJson(const SimulateArgs& a, const NetworkModel& net, const Simulation& sim,
+               std::ostream& out) {
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const SimulatedRound& r : sim.rounds)
+    rounds.push_back({{"round", r.label},
+                      {"messages", r.messages},
+                      {"bytes", r.bytes},
+                      {"max_rank_bytes", r.maxRankBytes},
+                      {"wire_s", r.wireSeconds},
+                      {"link_s", r.linkSeconds},
+                      {"busiest_link", r.busiestLink},
+                      {"stretch", r.stretch},
+                      {"blend_s", r.blendSeconds},
+                      {"seconds", r.seconds}});
+  nlohmann::json j = {
+      {"compositor", a.compositor}, {"ranks", a.ranks},    {"image", a.image},
+      {"active", a.active},         {"network", net.name}, {"rounds", rounds},
+      {"messages", sim.messages},   {"bytes", sim.bytes},  {"seconds", sim.seconds}};
+  out << j.dump(2) << "\n";
+}
+
+}  // namespace
+
+int runSimulate(const SimulateArgs& a, std::ostream& out) {
+  if (a.ranks < 1 || a.ranks > kMaxRanks)
+    throw UsageError("--ranks must be from 1 to " + std::to_string(kMaxRanks) + ", not " +
+                     std::to_string(a.ranks));
+  if (!(a.active >= 0 && a.active <= 1))
+    throw UsageError("--active must be a fraction from 0 to 1, not " + fmt("%g", a.active));
+  int w = 0, h = 0;
+  imageSize(a.image, w, h);
+  const ScheduleEntry& entry = entryNamed(a.compositor);
+  const NetworkModel net = loadNetwork(a.network);
+  const Simulation sim = simulateSchedule(entry.build(a.ranks, w, h, 0), net, a.active);
+  if (a.json)
+    printJson(a, net, sim, out);
+  else
+    printTable(a, net, sim, out);
+  return 0;
+}
+
+}  // namespace br
