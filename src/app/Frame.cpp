@@ -179,34 +179,55 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     f.image = Image(width, height);
   else
     std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
+  f.times.wait = 0;
+  double spread[4] = {f.times.render, -f.times.render, samples, -samples};
   if (!distributed) {
     compositeInOrder(partials, order, f.image);
+    f.times.composite = secondsSince(t);
   } else {
     f.rankImage.reset(rankRects[size_t(s.rank)]);
     compositeInOrder(partials, order, f.rankImage);
+    double local = secondsSince(t);
+    // wait: this rank idle until the slowest rank's partial image is ready (load imbalance),
+    // timed as the time in a collective right after the rank's own bricks are composited. It
+    // does not change the schedule: every compositor starts with a collective anyway (the
+    // executor agrees on its arguments through firstFailure, auto sums the active pixels), so
+    // without this one the same idle time would hide inside `composite`. It carries the spread
+    // of render time and samples over ranks. (Timing the first receive of each round instead
+    // would mix in the sender's encoding and the transfer, which are compositing work.)
+    t = Clock::now();
+    comm.allreduceMax(spread, 4);
+    f.times.wait = secondsSince(t);
+    t = Clock::now();
     uint64_t before = comm.bytesSent();
     f.report =
         compositor->composite(comm, f.rankImage, ranksInOrder, rankRects, width, height, f.image);
     f.bytesSent = double(comm.bytesSent() - before);
+    f.times.composite = local + secondsSince(t);
   }
-  f.times.composite = secondsSince(t);
   f.times.total = secondsSince(tFrame);
+  f.times.renderMax = spread[0], f.times.renderMin = -spread[1];
+  f.times.samplesMax = spread[2], f.times.samplesMin = -spread[3];
+  f.times.waitMax = f.times.wait, f.times.compositeMax = f.times.composite;
 
   if (distributed) {
-    // Per stage, the slowest rank (docs/design.md §7); samples summed over ranks.
-    double m[5] = {f.times.metadata, f.times.overhead, f.times.render, f.times.composite,
-                   f.times.total};
-    comm.allreduceMax(m, 5);
-    f.times.metadata = m[0], f.times.overhead = m[1], f.times.render = m[2];
-    f.times.composite = m[3], f.times.total = m[4];
-    double sums[2] = {samples, f.bytesSent}, maxSent = f.bytesSent;
-    comm.allreduceSum(sums, 2);
-    comm.allreduceMax(&maxSent, 1);
-    samples = sums[0], f.bytesSentTotal = sums[1], f.bytesSentMax = maxSent;
+    // Per stage the mean over ranks, so that the stages add up (docs/design.md §7); the frame's
+    // time is the slowest rank's; samples and bytes summed over ranks.
+    double sums[7] = {f.times.metadata,  f.times.overhead, f.times.render, f.times.wait,
+                      f.times.composite, samples,          f.bytesSent};
+    double m[4] = {f.times.total, f.bytesSent, f.times.wait, f.times.composite};
+    comm.allreduceSum(sums, 7);
+    comm.allreduceMax(m, 4);
+    const double P = double(comm.size());
+    f.times.metadata = sums[0] / P, f.times.overhead = sums[1] / P, f.times.render = sums[2] / P;
+    f.times.wait = sums[3] / P, f.times.composite = sums[4] / P;
+    samples = sums[5], f.bytesSentTotal = sums[6];
+    f.times.total = m[0], f.bytesSentMax = m[1], f.times.waitMax = m[2],
+    f.times.compositeMax = m[3];
   }
   f.samples = uint64_t(samples);
   f.times.other = std::max(0.0, f.times.total - f.times.metadata - f.times.overhead -
-                                    f.times.render - f.times.composite);
+                                    f.times.render - f.times.wait - f.times.composite);
 }
 
 }  // namespace br

@@ -56,8 +56,14 @@ Scene loadScene(const SceneOptions& o, Communicator& comm);
 // The same from a source already open (tests hand in volumes made in memory).
 Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm);
 
+// One frame's stages (docs/design.md §7). Distributed, each stage is the mean over ranks of the
+// rank's time in it, so that the stages of a frame add up to at most its time (the slowest
+// rank's) and `other` is the rest; the spread over ranks is in the min/max fields.
 struct StageTimes {
-  double metadata = 0, overhead = 0, render = 0, composite = 0, other = 0, total = 0;
+  double metadata = 0, overhead = 0, render = 0, wait = 0, composite = 0, other = 0, total = 0;
+  double renderMin = 0, renderMax = 0;    // over ranks
+  double samplesMin = 0, samplesMax = 0;  // this frame's samples per rank, over ranks
+  double waitMax = 0, compositeMax = 0;   // over ranks
 };
 
 struct Frame {

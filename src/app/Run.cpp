@@ -77,6 +77,27 @@ RunStats baseStats(const Options& o, const Scene& s) {
   return r;
 }
 
+// The stages of `t` (one frame, or a sum over n frames) into r as means over frames.
+void setStages(RunStats& r, const StageTimes& t, const CompositeReport& c, double n) {
+  r.metadata = t.metadata / n, r.overhead = t.overhead / n, r.render = t.render / n;
+  r.wait = t.wait / n, r.composite = t.composite / n, r.other = t.other / n;
+  r.renderMin = t.renderMin / n, r.renderMax = t.renderMax / n;
+  r.samplesPerRankMin = t.samplesMin / n, r.samplesPerRankMax = t.samplesMax / n;
+  r.waitMax = t.waitMax / n, r.compositeMax = t.compositeMax / n;
+  r.costAlpha = c.costs.alpha;
+  r.costBytesPerSecond = c.costs.secondsPerByte > 0 ? 1 / c.costs.secondsPerByte : 0;
+  r.costSecondsPerPixel = c.costs.secondsPerPixel;
+  r.compositePredicted = c.predictedSeconds / n;
+}
+
+void addStages(StageTimes& sum, const StageTimes& t) {
+  sum.metadata += t.metadata, sum.overhead += t.overhead, sum.render += t.render;
+  sum.wait += t.wait, sum.composite += t.composite, sum.other += t.other;
+  sum.renderMin += t.renderMin, sum.renderMax += t.renderMax;
+  sum.samplesMin += t.samplesMin, sum.samplesMax += t.samplesMax;
+  sum.waitMax += t.waitMax, sum.compositeMax += t.compositeMax;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -241,8 +262,7 @@ int runRender(Options& o, Communicator& comm) {
   r.frameSeconds = {f.times.total};
   r.samplesPerFrame = double(f.samples);
   r.samplesPerSecond = f.times.render > 0 ? double(f.samples) / f.times.render : 0;
-  r.metadata = f.times.metadata, r.overhead = f.times.overhead, r.render = f.times.render;
-  r.composite = f.times.composite, r.other = f.times.other;
+  setStages(r, f.times, f.report, 1);
   r.compositeBytesSentMax = f.bytesSentMax, r.compositeBytesSentTotal = f.bytesSentTotal;
   finishStats(r, ss);
   if (!o.stats.empty()) onRoot(comm, [&] { writeStats(r, o.stats, o.force); });
@@ -266,15 +286,15 @@ int runBench(Options& o, Communicator& comm) {
   int nx = o.frames / 2, ny = o.frames - nx;
   std::vector<double> frameS;
   StageTimes sum;
-  double samples = 0, sentMax = 0, sentTotal = 0;
+  double samples = 0, sentMax = 0, sentTotal = 0, predicted = 0;
   bool progress = stderrIsTerminal() && !o.quiet && comm.rank() == 0;
   for (int i = 0; i < o.frames; ++i) {
     View3D v = i < nx ? rotateAboutAxis(v0, 0, 360.0 * (i + 1) / nx)
                       : rotateAboutAxis(v0, 1, 360.0 * (i - nx + 1) / ny);
     ss.render(v, o);
     frameS.push_back(f.times.total);
-    sum.metadata += f.times.metadata, sum.overhead += f.times.overhead;
-    sum.render += f.times.render, sum.composite += f.times.composite, sum.other += f.times.other;
+    addStages(sum, f.times);
+    predicted += f.report.predictedSeconds;
     samples += double(f.samples);
     sentMax = std::max(sentMax, f.bytesSentMax), sentTotal += f.bytesSentTotal;
     if (progress) std::fprintf(stderr, "\rbench: frame %d/%d", i + 1, o.frames);
@@ -290,8 +310,9 @@ int runBench(Options& o, Communicator& comm) {
   r.frameSeconds = frameS;
   r.samplesPerFrame = samples / n;
   r.samplesPerSecond = sum.render > 0 ? samples / sum.render : 0;
-  r.metadata = sum.metadata / n, r.overhead = sum.overhead / n, r.render = sum.render / n;
-  r.composite = sum.composite / n, r.other = sum.other / n;
+  CompositeReport last = f.report;
+  last.predictedSeconds = predicted;  // summed over the frames, as the stages are
+  setStages(r, sum, last, n);
   // Per frame: the busiest rank's bytes (max over frames) and all ranks' bytes (mean).
   r.compositeBytesSentMax = sentMax, r.compositeBytesSentTotal = sentTotal / n;
   finishStats(r, ss);
@@ -308,9 +329,20 @@ int runBench(Options& o, Communicator& comm) {
     std::printf("frames           %d: mean %.4f s, median %.4f s, %.2f fps\n", n, r.meanFrame,
                 r.medianFrame, r.fps);
     std::printf(
-        "stages (mean)    metadata %.5f  overhead %.5f  render %.5f  composite %.5f  other %.5f "
-        "s\n",
-        r.metadata, r.overhead, r.render, r.composite, r.other);
+        "stages (mean)    metadata %.5f  overhead %.5f  render %.5f  wait %.5f  composite %.5f  "
+        "other %.5f s\n",
+        r.metadata, r.overhead, r.render, r.wait, r.composite, r.other);
+    if (r.ranks > 1) {
+      std::printf(
+          "over ranks       render %.5f .. %.5f s, samples %.3g .. %.3g, wait max %.5f s, "
+          "composite max %.5f s\n",
+          r.renderMin, r.renderMax, r.samplesPerRankMin, r.samplesPerRankMax, r.waitMax,
+          r.compositeMax);
+      std::printf(
+          "cost model       alpha %.3g s, beta %.3g B/s, %.3g s/pixel: composite "
+          "predicted %.5f s\n",
+          r.costAlpha, r.costBytesPerSecond, r.costSecondsPerPixel, r.compositePredicted);
+    }
     std::printf("samples          %.3g per frame, %.3g per s of render (%.3g per s per thread)\n",
                 r.samplesPerFrame, r.samplesPerSecond,
                 r.samplesPerSecond / (double(r.threadsPerRank) * r.ranks));

@@ -8,7 +8,10 @@
 
 namespace br {
 
-std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry);
+// With `costs` (auto's, measured once) it predicts with those; without, it measures its own on
+// its first call (measureCosts).
+std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry,
+                                                    const CommCosts* costs = nullptr);
 std::unique_ptr<Compositor> makeAutoCompositor();
 
 }  // namespace br

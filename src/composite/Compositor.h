@@ -6,14 +6,17 @@
 #include <string>
 #include <vector>
 
+#include "composite/CostModel.h"
 #include "core/Communicator.h"
 #include "core/Image.h"
 
 namespace br {
 
 struct CompositeReport {
-  std::string algorithm;  // the algorithm that ran (auto names its choice)
-  std::string reason;     // why auto chose it (empty for an explicit choice)
+  std::string algorithm;        // the algorithm that ran (auto names its choice)
+  std::string reason;           // why auto chose it (empty for an explicit choice)
+  CommCosts costs;              // measured on the compositor's first call (the same on every rank)
+  double predictedSeconds = 0;  // the cost model's time for this frame's compositing
 };
 
 class Compositor {

@@ -4,6 +4,8 @@
 #include <string>
 
 #include "composite/Schedule.h"
+#include "core/Communicator.h"
+#include "core/Image.h"
 
 namespace br {
 
@@ -12,6 +14,13 @@ struct CommCosts {
   double secondsPerByte = 0;   // 1 / beta, beta the bandwidth in bytes/s
   double secondsPerPixel = 0;  // 1 / gamma, gamma the `over` speed in pixels/s
 };
+
+// Collective: alpha, beta and gamma measured on this communicator (CostMeasure.cpp), the same
+// bits on every rank.
+CommCosts measureCosts(Communicator& comm);
+// Collective: the mean over ranks of the fraction of the width x height image that is active in
+// the rank's partial image `mine` (exact: a sum of integers), the model's activeFraction.
+double meanActiveFraction(Communicator& comm, const PartialImage& mine, int width, int height);
 
 // Predicted seconds of `s`, when every partial image is active over a fraction f of the image
 // (assumed spread independently), and rank 0 sits at position rank0Position:

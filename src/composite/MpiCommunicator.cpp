@@ -3,6 +3,7 @@
 #ifdef BRICKRAY_HAVE_MPI
 #include <algorithm>
 #include <climits>
+#include <cstdint>
 
 #include "core/Error.h"
 
@@ -50,10 +51,11 @@ void MpiCommunicator::send(int to, int tag, Bytes message) {
   pending_.emplace_back(MPI_REQUEST_NULL, std::move(message));
   auto& p = pending_.back();
   MPI_Isend(p.second.data(), int(p.second.size()), MPI_BYTE, to, tag, comm_, &p.first);
-  // Retire finished sends so long schedules do not pile up buffers.
+  // Retire finished sends so long schedules do not pile up buffers; their memory is reused.
   for (auto it = pending_.begin(); it != pending_.end();) {
     int done = 0;
     MPI_Test(&it->first, &done, MPI_STATUS_IGNORE);
+    if (done) recycle(std::move(it->second));
     it = done ? pending_.erase(it) : std::next(it);
   }
 }
@@ -63,14 +65,52 @@ Bytes MpiCommunicator::recv(int from, int tag) {
   MPI_Probe(from, tag, comm_, &st);
   int count = 0;
   MPI_Get_count(&st, MPI_BYTE, &count);
-  Bytes b(static_cast<size_t>(count));
+  Bytes b = takeSpare(size_t(count));
+  b.resize(size_t(count));  // within the spare's capacity: no allocation, no page faults
   MPI_Recv(b.data(), count, MPI_BYTE, from, tag, comm_, MPI_STATUS_IGNORE);
   return b;
 }
 
 void MpiCommunicator::flush() {
-  for (auto& p : pending_) MPI_Wait(&p.first, MPI_STATUS_IGNORE);
+  for (auto& p : pending_) {
+    MPI_Wait(&p.first, MPI_STATUS_IGNORE);
+    recycle(std::move(p.second));
+  }
   pending_.clear();
+}
+
+namespace {
+constexpr size_t kSpares = 8;  // a round's messages in and out, at the rank counts brickray runs
+}
+
+void MpiCommunicator::recycle(Bytes b) {
+  if (b.capacity() == 0) return;
+  spares_.push_back(std::move(b));
+  if (spares_.size() > kSpares) {  // drop the smallest
+    auto smallest = std::min_element(
+        spares_.begin(), spares_.end(),
+        [](const Bytes& x, const Bytes& y) { return x.capacity() < y.capacity(); });
+    spares_.erase(smallest);
+  }
+}
+
+// The smallest spare that holds atLeast bytes, else the largest (it grows once), else a new one.
+Bytes MpiCommunicator::takeSpare(size_t atLeast) {
+  if (spares_.empty()) return {};
+  auto best = spares_.end();
+  for (auto it = spares_.begin(); it != spares_.end(); ++it)
+    if (it->capacity() >= atLeast ? best == spares_.end() || best->capacity() < atLeast ||
+                                        it->capacity() < best->capacity()
+                                  : best == spares_.end() || (best->capacity() < atLeast &&
+                                                              it->capacity() > best->capacity()))
+      best = it;
+  Bytes b = std::move(*best);
+  spares_.erase(best);
+  return b;
+}
+
+Bytes MpiCommunicator::spare() {
+  return takeSpare(SIZE_MAX);  // the largest: encodeSparse sizes it to the frame
 }
 
 MpiSession::MpiSession(int* argc, char*** argv) {

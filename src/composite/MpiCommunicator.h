@@ -6,6 +6,7 @@
 
 #include <list>
 #include <utility>
+#include <vector>
 
 #include "core/Communicator.h"
 
@@ -24,6 +25,8 @@ class MpiCommunicator final : public Communicator {
   void send(int to, int tag, Bytes message) override;
   Bytes recv(int from, int tag) override;
   void flush() override;
+  void recycle(Bytes b) override;
+  Bytes spare() override;
   const void* mpiComm() const override { return &comm_; }
 
  private:
@@ -31,6 +34,9 @@ class MpiCommunicator final : public Communicator {
   int rank_ = 0, size_ = 1;
   // Sends in flight: the buffer lives here until MPI_Wait completes its request (flush()).
   std::list<std::pair<MPI_Request, Bytes>> pending_;
+  // Buffers of finished messages, for recv() and spare() to reuse (at most kSpares, the largest).
+  std::vector<Bytes> spares_;
+  Bytes takeSpare(size_t atLeast);
 };
 
 // MPI_Init_thread (asking for MPI_THREAD_FUNNELED) / MPI_Finalize for main().

@@ -83,7 +83,7 @@ void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine
     for (const Transfer& t : round.transfers) {
       if (t.from != me) continue;
       const Rect R = clipRect(t.region, ext[size_t(me)]);
-      if (!R.empty()) comm.send(order[size_t(t.to)], tag, encodeSparse(*cur, R));
+      if (!R.empty()) comm.send(order[size_t(t.to)], tag, encodeSparse(*cur, R, comm.spare()));
     }
     // Everyone's extent after the round: what it keeps plus what reaches it.
     std::vector<Rect> next(static_cast<size_t>(P));
@@ -103,8 +103,10 @@ void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine
     for (const Transfer& t : round.transfers) {
       if (t.to != me) continue;
       const Rect R = clipRect(t.region, ext[size_t(t.from)]);
-      if (!R.empty())
-        blendSparse(comm.recv(order[size_t(t.from)], tag), R, viewOf(held), t.inFront);
+      if (R.empty()) continue;
+      Bytes frame = comm.recv(order[size_t(t.from)], tag);
+      blendSparse(frame, R, viewOf(held), t.inFront);
+      comm.recycle(std::move(frame));
     }
     ext = std::move(next);
   }
@@ -114,7 +116,7 @@ void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine
   const int root = pos[0];
   if (me != root) {
     const Rect R = clipRect(s.owned[size_t(me)], ext[size_t(me)]);
-    if (!R.empty()) comm.send(0, kGatherTag, encodeSparse(*cur, R));
+    if (!R.empty()) comm.send(0, kGatherTag, encodeSparse(*cur, R, comm.spare()));
   } else {
     PixelView o = viewOf(out);
     for (int p = 0; p < P; ++p) {
@@ -122,8 +124,11 @@ void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine
       if (R.empty()) continue;
       if (p == me)
         copyPixels(*cur, o, R);
-      else  // behind the transparent `out`: a copy
-        blendSparse(comm.recv(order[size_t(p)], kGatherTag), R, o, false);
+      else {  // behind the transparent `out`: a copy
+        Bytes frame = comm.recv(order[size_t(p)], kGatherTag);
+        blendSparse(frame, R, o, false);
+        comm.recycle(std::move(frame));
+      }
     }
   }
   comm.flush();

@@ -8,7 +8,9 @@ namespace {
 
 class ScheduledCompositor final : public Compositor {
  public:
-  explicit ScheduledCompositor(const ScheduleEntry& entry) : entry_(entry) {}
+  ScheduledCompositor(const ScheduleEntry& entry, const CommCosts* costs) : entry_(entry) {
+    if (costs) costs_ = *costs, measured_ = true;
+  }
   std::string name() const override { return entry_.name; }
   CompositeReport composite(Communicator& comm, const PartialImage& mine,
                             const std::vector<int>& order, const std::vector<Rect>& rects,
@@ -17,19 +19,28 @@ class ScheduledCompositor final : public Compositor {
     const int root = entry_.usesRank0Position ? positionsOf(order, P)[0] : 0;
     const Schedule& s =
         cache_.get(P, width, height, root, [&] { return entry_.build(P, width, height, root); });
+    // The cost model's prediction for this frame, from costs measured before the first frame's
+    // messages (collectives on data every rank shares: the same bits everywhere).
+    if (!measured_) costs_ = measureCosts(comm), measured_ = true;
+    const double f = meanActiveFraction(comm, mine, width, height);
+    CompositeReport report{name(), "", costs_,
+                           predictSeconds(s, costs_, f, positionsOf(order, P)[0])};
     runSchedule(comm, s, mine, order, rects, out);
-    return {name(), ""};
+    return report;
   }
 
  private:
   const ScheduleEntry& entry_;  // an entry of scheduleRegistry(), which lives for the program
   ScheduleCache cache_;
+  bool measured_ = false;
+  CommCosts costs_;
 };
 
 }  // namespace
 
-std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry) {
-  return std::make_unique<ScheduledCompositor>(entry);
+std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry,
+                                                    const CommCosts* costs) {
+  return std::make_unique<ScheduledCompositor>(entry, costs);
 }
 
 }  // namespace br

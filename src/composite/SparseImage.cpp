@@ -144,7 +144,7 @@ void encodePass(RunEncoder<Write>& e, const PartialImage& src, const Rect& r) {
 
 }  // namespace
 
-Bytes encodeSparse(const PartialImage& src, const Rect& regionIn) {
+Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse) {
   const Rect region = normalized(regionIn);
   if (uint64_t(region.area()) > std::numeric_limits<uint32_t>::max())
     throw InternalError("sparse image region of " + std::to_string(region.area()) +
@@ -153,7 +153,8 @@ Bytes encodeSparse(const PartialImage& src, const Rect& regionIn) {
   RunEncoder<false> count;
   encodePass(count, src, region);
   const uint64_t payload = count.runs * kSparseRunBytes + count.activeTotal * kSparsePixelBytes;
-  Bytes f(kSparseHeaderBytes + payload);
+  Bytes f = std::move(reuse);
+  f.resize(kSparseHeaderBytes + payload);  // every byte is written below
   std::byte* w = f.data();
   put(w, kSparseMagic);
   put(w, kSparseVersion);

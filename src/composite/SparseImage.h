@@ -39,8 +39,9 @@ inline bool isActive(const float* p) {
 
 // Encodes `src` over `region` (image coordinates). Pixels of the region outside src.rect count
 // as inactive, so the region may overhang the partial image. The frame is sized exactly:
-// kSparseHeaderBytes + kSparseRunBytes * runs + kSparsePixelBytes * active pixels.
-Bytes encodeSparse(const PartialImage& src, const Rect& region);
+// kSparseHeaderBytes + kSparseRunBytes * runs + kSparsePixelBytes * active pixels. The frame is
+// built in `reuse`'s memory (Communicator::spare()) where it is large enough.
+Bytes encodeSparse(const PartialImage& src, const Rect& region, Bytes reuse = {});
 
 struct SparseFrameInfo {
   Rect region;

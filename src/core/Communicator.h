@@ -47,6 +47,12 @@ class Communicator {
   virtual Bytes recv(int from, int tag) = 0;
   // Completes this rank's outstanding sends (their buffers may be released after it).
   virtual void flush() = 0;
+  // Buffer reuse: recycle() hands back a message buffer the caller is done with, spare() returns
+  // one (possibly empty) to build the next message in. A fresh multi-MiB buffer costs a page
+  // fault per 4 KiB on first touch, which made messages several times slower than MPI itself
+  // (docs/perf.md); reused buffers stay mapped. Optional: the defaults keep nothing.
+  virtual void recycle(Bytes) {}
+  virtual Bytes spare() { return {}; }
   // Bytes this rank has passed to send() since construction (compositing traffic in stats).
   uint64_t bytesSent() const { return bytesSent_; }
   // The MPI_Comm this communicator wraps (a pointer to it), or null when it is not MPI: the

@@ -71,11 +71,18 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["read_bytes_max"] = s.readBytesMax;
   j["read_bytes_total"] = s.readBytesTotal;
   j["read_peak_rss_bytes_max"] = s.readPeakRssMax;
-  j["stages_mean_s"] = {{"metadata", s.metadata},
-                        {"overhead", s.overhead},
-                        {"render", s.render},
-                        {"composite", s.composite},
-                        {"other", s.other}};
+  j["stages_mean_s"] = {{"metadata", s.metadata}, {"overhead", s.overhead},   {"render", s.render},
+                        {"wait", s.wait},         {"composite", s.composite}, {"other", s.other}};
+  j["render_s_min"] = s.renderMin;
+  j["render_s_max"] = s.renderMax;
+  j["samples_per_rank_min"] = s.samplesPerRankMin;
+  j["samples_per_rank_max"] = s.samplesPerRankMax;
+  j["wait_s_max"] = s.waitMax;
+  j["composite_s_max"] = s.compositeMax;
+  j["cost_alpha_s"] = s.costAlpha;
+  j["cost_bytes_per_s"] = s.costBytesPerSecond;
+  j["cost_s_per_pixel"] = s.costSecondsPerPixel;
+  j["composite_predicted_s"] = s.compositePredicted;
   j["composite_bytes_sent_max"] = s.compositeBytesSentMax;
   j["composite_bytes_sent_total"] = s.compositeBytesSentTotal;
   j["peak_rss_bytes_max"] = s.peakRssMax;

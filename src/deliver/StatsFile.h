@@ -21,7 +21,14 @@ struct RunStats {
   double samplesPerFrame = 0, samplesPerSecond = 0, readSeconds = 0;
   std::string io = "per-rank";  // how the read ran: collective, independent or per-rank
   double readBytesMax = 0, readBytesTotal = 0, readPeakRssMax = 0;
-  double metadata = 0, overhead = 0, render = 0, composite = 0, other = 0;  // means over frames
+  // Means over frames of each stage's mean over ranks (they add up to at most the frame).
+  double metadata = 0, overhead = 0, render = 0, wait = 0, composite = 0, other = 0;
+  // Means over frames of the spread over ranks: render seconds, samples, wait and composite.
+  double renderMin = 0, renderMax = 0, samplesPerRankMin = 0, samplesPerRankMax = 0;
+  double waitMax = 0, compositeMax = 0;
+  // The cost model (CostModel.h) with the costs measured at start-up, and its prediction of the
+  // compositing of the compositor that ran (mean over frames); all 0 with one rank.
+  double costAlpha = 0, costBytesPerSecond = 0, costSecondsPerPixel = 0, compositePredicted = 0;
   double compositeBytesSentMax = 0, compositeBytesSentTotal = 0;
   double peakRssMax = 0, peakRssSum = 0;
   std::vector<double> frameSeconds;  // every timed frame, for whoever wants the distribution

@@ -155,9 +155,12 @@ s = json.load(open(sys.argv[1]))
 keys = ['schema', 'input', 'dims', 'type', 'image', 'ranks', 'threads_per_rank', 'bricks', 'renderer',
         'compositor', 'frames', 'first_frame_s', 'mean_frame_s', 'median_frame_s', 'fps',
         'samples_per_frame', 'samples_per_s', 'read_s', 'stages_mean_s', 'composite_bytes_sent_max',
-        'composite_bytes_sent_total', 'peak_rss_bytes_max', 'peak_rss_bytes_sum']
+        'composite_bytes_sent_total', 'peak_rss_bytes_max', 'peak_rss_bytes_sum',
+        'render_s_min', 'render_s_max', 'samples_per_rank_min', 'samples_per_rank_max', 'wait_s_max',
+        'composite_s_max', 'cost_alpha_s', 'cost_bytes_per_s', 'cost_s_per_pixel',
+        'composite_predicted_s']
 bad = [k for k in keys if k not in s]
-bad += ['stages_mean_s.' + k for k in ['metadata', 'overhead', 'render', 'composite', 'other']
+bad += ['stages_mean_s.' + k for k in ['metadata', 'overhead', 'render', 'wait', 'composite', 'other']
         if k not in s.get('stages_mean_s', {})]
 if bad: print('missing keys: ' + ', '.join(bad)); sys.exit(1)
 want = {'schema': 1, 'frames': int(sys.argv[2]), 'image': [int(sys.argv[3]), int(sys.argv[4])],
@@ -165,6 +168,13 @@ want = {'schema': 1, 'frames': int(sys.argv[2]), 'image': [int(sys.argv[3]), int
 wrong = ['%s is %r, not %r' % (k, s[k], v) for k, v in want.items() if s[k] != v]
 for k in ['first_frame_s', 'mean_frame_s', 'median_frame_s', 'fps', 'samples_per_frame', 'read_s', 'peak_rss_bytes_max']:
     if not (isinstance(s[k], (int, float)) and s[k] > 0): wrong.append('%s is %r, not positive' % (k, s[k]))
+# One rank: nobody to wait for, the spread over ranks is this rank, no cost model ran.
+st = s['stages_mean_s']
+if st['wait'] != 0: wrong.append('wait is %r at one rank' % st['wait'])
+if not (s['render_s_min'] == s['render_s_max'] == st['render']): wrong.append('render min/max/mean differ at one rank')
+if not (s['samples_per_rank_min'] == s['samples_per_rank_max'] == s['samples_per_frame']):
+    wrong.append('samples per rank min/max differ from samples_per_frame at one rank')
+if sum(st.values()) > s['mean_frame_s'] * (1 + 1e-9): wrong.append('the stages add up to more than the frame')
 if wrong: print('; '.join(wrong)); sys.exit(1)
 PY
   ) && br_pass "render stats file has every key of docs/design.md §7" ||

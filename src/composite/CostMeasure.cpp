@@ -1,0 +1,80 @@
+// The costs the model of CostModel.h runs on, measured at start-up: latency and bandwidth of the
+// communicator with ping-pongs between rank pairs, and the speed of blending sparse frames.
+#include <algorithm>
+#include <vector>
+
+#include "composite/CostModel.h"
+#include "composite/ScheduleRunner.h"
+#include "composite/SparseImage.h"
+#include "core/Clock.h"
+
+namespace br {
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+// Ranks 2i and 2i+1 ping-pong (an odd last rank sits out); each rank times its own side. Every
+// message is answered before the next is sent, and send() never blocks, so the pair cannot
+// deadlock. Each figure is the MEDIAN of single round trips: the mean of a few, as this used to
+// take, let one descheduled round trip on a shared machine set alpha (22 us against MPI's 0.4)
+// and a big-minus-small difference of two noisy means set beta to anything from 45 MB/s to
+// "infinite". The large message is 1 MiB, the size of the compositing frames of a 1024x933
+// image, sent through the communicator as the compositors send (reused buffers, no copies).
+// The allreduceMax keeps the slowest pair and is exact, so every rank ends with bit-identical
+// costs and therefore makes the same choice.
+CommCosts measureCosts(Communicator& comm) {
+  const int r = comm.rank(), partner = r ^ 1;
+  double v[3] = {0, 0, 0};  // alpha, seconds per byte, seconds per pixel
+  if (partner < comm.size()) {
+    auto oneWay = [&](size_t bytes, int reps) {
+      Bytes msg(bytes);
+      std::vector<double> t;
+      for (int i = 0; i < reps + 2; ++i) {  // the first two warm up the path and the buffers
+        auto t0 = Clock::now();
+        if (r % 2 == 0) {
+          comm.send(partner, kProbeTag, std::move(msg));
+          msg = comm.recv(partner, kProbeTag);
+        } else {
+          msg = comm.recv(partner, kProbeTag);
+          comm.send(partner, kProbeTag, std::move(msg));
+        }
+        comm.flush();
+        if (i >= 2) t.push_back(secondsSince(t0) / 2.0);
+      }
+      return median(t);
+    };
+    constexpr size_t kBig = size_t(1) << 20;
+    const double small = oneWay(8, 21);
+    const double big = oneWay(kBig, 11);
+    v[0] = small;
+    v[1] = std::max(0.0, big - small) / double(kBig);
+  }
+  // gamma: blend an all-active frame as the executor does (decode plus `over`).
+  PartialImage a, b;
+  a.reset({0, 0, 128, 128});
+  b.reset(a.rect);
+  std::fill(b.rgba.begin(), b.rgba.end(), 0.25f);
+  const Bytes frame = encodeSparse(b, b.rect);
+  constexpr int kReps = 4;
+  auto t0 = Clock::now();
+  for (int i = 0; i < kReps; ++i) blendSparse(frame, a.rect, viewOf(a), false);
+  v[2] = secondsSince(t0) / (kReps * double(a.rect.area()));
+  comm.allreduceMax(v, 3);
+  comm.flush();
+  return {v[0], v[1], v[2]};
+}
+
+double meanActiveFraction(Communicator& comm, const PartialImage& mine, int width, int height) {
+  double active = 0;
+  for (size_t i = 0; i + 3 < mine.rgba.size(); i += 4) active += isActive(&mine.rgba[i]);
+  comm.allreduceSum(&active, 1);
+  const double pixels = double(comm.size()) * double(width) * double(height);
+  return pixels > 0 ? active / pixels : 0.0;
+}
+
+}  // namespace br

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Real MPI: the stats' stages say what they measure (docs/design.md §7). At P = 2 and 3, for a
+# few compositors: every stage ≥ 0, the stages (means over ranks) add up to at most the frame,
+# the per-rank spread brackets the mean, and the cost model's keys are there and positive.
+# Then a deliberately unbalanced run: at P = 2 the view (along x, zoomed on z = 0.5) keeps the
+# z < 0 rank's brick off screen, so that rank renders almost nothing and idles in `wait` until
+# the other's partial image is ready. Its wait must cover at least half the render gap
+# (render_s_max - render_s_min): the barrier cannot release it before the slow rank arrives, and
+# the half allows for the two ranks starting the frame up to (gap / 2) apart on a loaded machine;
+# the gap itself is ~60 ms here against scheduling slices of a few ms. Charging that idle time to
+# `composite`, as brickray did before, or to nothing fails it.
+set -u
+BR=$(readlink -f "$1")
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+cd "$T"
+MPIRUN=(mpirun --oversubscribe --allow-run-as-root -np)
+export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+fails=0 passes=0
+check() {  # name, stats file, python condition script reading s (the stats)
+  if why=$(python3 - "$2" "$3" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); st = s['stages_mean_s']; errs = []
+exec(sys.argv[2])
+if errs: print('; '.join(errs)); sys.exit(1)
+PY
+  ); then passes=$((passes + 1)); else fails=$((fails + 1)); echo "FAIL $1: $why"; fi
+}
+sane='
+for k in ["metadata", "overhead", "render", "wait", "composite", "other"]:
+    if not st.get(k, -1) >= 0: errs.append("stage %s is %r" % (k, st.get(k)))
+if sum(st.values()) > s["mean_frame_s"] * (1 + 1e-9) + 1e-9:
+    errs.append("stages add up to %r > frame %r" % (sum(st.values()), s["mean_frame_s"]))
+if not s["render_s_min"] <= st["render"] * (1 + 1e-9) + 1e-12 <= s["render_s_max"] * (1 + 2e-9) + 2e-12:
+    errs.append("render %r not within [%r, %r]" % (st["render"], s["render_s_min"], s["render_s_max"]))
+if not st["wait"] <= s["wait_s_max"] * (1 + 1e-9) + 1e-12: errs.append("wait above wait_s_max")
+if not st["composite"] <= s["composite_s_max"] * (1 + 1e-9) + 1e-12: errs.append("composite above composite_s_max")
+P = s["ranks"]
+if not P * s["samples_per_rank_min"] <= s["samples_per_frame"] * (1 + 1e-9) <= P * s["samples_per_rank_max"] * (1 + 2e-9):
+    errs.append("samples_per_frame outside ranks x [min, max] per rank")
+for k in ["cost_alpha_s", "cost_bytes_per_s", "cost_s_per_pixel", "composite_predicted_s"]:
+    if not s[k] > 0: errs.append("%s is %r, not positive" % (k, s[k]))
+'
+vol=builtin:marschner-lobb:48
+for P in 2 3; do
+  for comp in binary-swap tree auto; do
+    if timeout 120 "${MPIRUN[@]}" $P "$BR" bench $vol --size 96x80 --frames 3 --threads 1 -q \
+        --compositor $comp --stats "p$P-$comp.json"; then
+      check "P=$P $comp stages" "p$P-$comp.json" "$sane"
+    else
+      fails=$((fails + 1)); echo "FAIL P=$P $comp: mpirun exited non-zero"
+    fi
+  done
+done
+echo '{"focus":[0,0,0.5],"viewNormal":[1,0,0],"viewUp":[0,1,0],"imageZoom":4}' > half.json
+if timeout 120 "${MPIRUN[@]}" 2 "$BR" bench builtin:marschner-lobb:64 --size 256x256 --frames 3 \
+    --threads 1 --ert 1 -q --view half.json --compositor binary-swap --stats unbalanced.json; then
+  check "P=2 unbalanced" unbalanced.json "$sane"'
+if not s["samples_per_rank_min"] < 0.01 * s["samples_per_rank_max"]:
+    errs.append("the off-screen rank sampled %r of %r: the view does not unbalance" % (s["samples_per_rank_min"], s["samples_per_rank_max"]))
+gap = s["render_s_max"] - s["render_s_min"]
+if not s["wait_s_max"] >= 0.5 * gap:
+    errs.append("wait_s_max %r is below half the render gap %r" % (s["wait_s_max"], gap))
+'
+else
+  fails=$((fails + 1)); echo "FAIL P=2 unbalanced: mpirun exited non-zero"
+fi
+echo "mpi_stages: $passes passed, $fails failed"
+[ $fails -eq 0 ]
