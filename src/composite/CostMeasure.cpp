@@ -29,6 +29,7 @@ double median(std::vector<double> v) {
 // costs and therefore makes the same choice.
 CommCosts measureCosts(Communicator& comm) {
   const int r = comm.rank(), partner = r ^ 1;
+  const uint64_t sentBefore = comm.bytesSent();
   double v[3] = {0, 0, 0};  // alpha, seconds per byte, seconds per pixel
   if (partner < comm.size()) {
     auto oneWay = [&](size_t bytes, int reps) {
@@ -66,6 +67,7 @@ CommCosts measureCosts(Communicator& comm) {
   v[2] = secondsSince(t0) / (kReps * double(a.rect.area()));
   comm.allreduceMax(v, 3);
   comm.flush();
+  comm.discountBytesSent(comm.bytesSent() - sentBefore);
   return {v[0], v[1], v[2]};
 }
 

@@ -55,6 +55,8 @@ class Communicator {
   virtual Bytes spare() { return {}; }
   // Bytes this rank has passed to send() since construction (compositing traffic in stats).
   uint64_t bytesSent() const { return bytesSent_; }
+  // Takes n bytes back out of bytesSent(): measureCosts' probes are not compositing traffic.
+  void discountBytesSent(uint64_t n) { bytesSent_ -= n; }
   // The MPI_Comm this communicator wraps (a pointer to it), or null when it is not MPI: the
   // read stage hands it to MPI-IO and parallel HDF5 without core depending on MPI.
   virtual const void* mpiComm() const { return nullptr; }
