@@ -16,16 +16,17 @@ echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d:
 echo "## ping-pong, 2 ranks (one-way seconds per message, medians)"
 "${run[@]}" 2 "$bd/bench/brickray_mpi_pingpong" 50
 echo "## composite measured vs predicted, builtin:marschner-lobb:256 at 1024x933"
-for p in 2 3 4; do
-  for c in direct-send binary-swap radix-k tree reduce auto; do
+for p in ${PS:-2 3 4}; do
+  for c in ${CS:-direct-send binary-swap radix-k tree reduce auto}; do
     "${run[@]}" "$p" "$bd/brickray" bench builtin:marschner-lobb:256 --size 1024x933 --threads 1 \
       --frames "$frames" -q --force --compositor "$c" --stats "$out/s.json"
-    python3 - "$out/s.json" "$p" <<'PY'
+    python3 - "$out/s.json" "$p" "$c" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1])); s = j["stages_mean_s"]
 m, pr = j["composite_s_max"], j["composite_predicted_s"]
 sent = j["composite_bytes_sent_max"]
-print(f"P={sys.argv[2]} {j['compositor']:12s} frame {j['median_frame_s']:.4f} s  wait {s['wait']:.4f} s  "
+name = sys.argv[3] if sys.argv[3] != "auto" else "auto>" + j["compositor"]
+print(f"P={sys.argv[2]} {name:17s} frame {j['median_frame_s']:.4f} s  wait {s['wait']:.4f} s  "
       f"composite max {m:.4f} s  predicted {pr:.4f} s ({pr / m if m else 0:.2f}x)  "
       f"sent/rank {sent / 2**20:.2f} MiB ({sent / m / 1e9 if m else 0:.2f} GB/s of composite)  "
       f"alpha {j['cost_alpha_s'] * 1e6:.2f} us  beta {j['cost_bytes_per_s'] / 1e9:.2f} GB/s")
