@@ -135,8 +135,9 @@ TEST(Distributed, EveryCompositorAndRankCountEqualsOneProcess) {
           for (const std::string& name : compositorNames()) {
             c.ranks = P, c.compositor = name;
             Image got = renderDistributed(vol, c, W, H);
-            if (P == 1)  // one rank is the single-process frame: the same code, the same bits
+            if (P == 1) {  // one rank is the single-process frame: the same code, the same bits
               EXPECT_TRUE(sameBits(want, got)) << name << " differs by " << maxDiff(want, got);
+            }
             EXPECT_LE(maxDiff(want, got), kRegrouped)
                 << "P=" << P << " " << name << " " << centeringName(cen)
                 << (persp ? " perspective" : " ortho") << (zoomed ? " zoomed" : "");
