@@ -35,12 +35,17 @@ void requireWritableOutput(const std::string& path, const std::string& what, boo
   }
   std::filesystem::path dir = std::filesystem::path(path).parent_path();
   if (dir.empty()) dir = ".";
+  // Built by appending: GCC 12 warns falsely (-Wrestrict) on "\"" + string + "\"" here.
+  std::string quoted;
+  quoted += '"';
+  quoted += dir.string();
+  quoted += '"';
   if (::stat(dir.c_str(), &st) != 0) {
-    if (errno == ENOENT) refuse("the folder \"" + dir.string() + "\" does not exist");
-    if (errno == ENOTDIR) refuse("\"" + dir.string() + "\" is not a folder");
-    refuse("the folder \"" + dir.string() + "\" cannot be reached (" + std::strerror(errno) + ")");
+    if (errno == ENOENT) refuse("the folder " + quoted + " does not exist");
+    if (errno == ENOTDIR) refuse(quoted + " is not a folder");
+    refuse("the folder " + quoted + " cannot be reached (" + std::strerror(errno) + ")");
   }
-  if (!S_ISDIR(st.st_mode)) refuse("\"" + dir.string() + "\" is not a folder");
+  if (!S_ISDIR(st.st_mode)) refuse(quoted + " is not a folder");
 }
 
 }  // namespace br
