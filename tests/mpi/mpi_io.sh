@@ -106,8 +106,12 @@ for io in collective; do  # (independent MPI-IO is covered above; each run here 
     same "sparse 2 GiB file, 3 ranks, $io" big1.png "big3_$io.png"
     # Each rank holds a third of the volume (+ ghosts): a whole-file buffer would show here.
     rss=$("$BR_PY" -c "import json; print(int(json.load(open('big3_$io.json'))['peak_rss_bytes_max']))")
-    if [ "$rss" -lt 1100000000 ]; then br_pass "sparse 2 GiB file, 3 ranks, $io: peak RSS per rank $rss bytes"
-    else br_fail "sparse 2 GiB file, 3 ranks, $io" "peak RSS per rank $rss bytes (over half the file)"; fi
+    # Under AddressSanitizer its shadow (1/8 of what is touched) and allocator redzones come on
+    # top (measured 1.23e9 there): 1.6e9 still refuses a whole-file buffer (2.18e9 alone).
+    limit=1100000000
+    ldd "$BR" 2>/dev/null | grep -q libasan && limit=1600000000
+    if [ "$rss" -lt "$limit" ]; then br_pass "sparse 2 GiB file, 3 ranks, $io: peak RSS per rank $rss bytes"
+    else br_fail "sparse 2 GiB file, 3 ranks, $io" "peak RSS per rank $rss bytes (over $limit)"; fi
   else br_fail "sparse 2 GiB file, 3 ranks, $io" "$(tail -3 run.log)"; fi
 done
 rm -f "$BIG"
