@@ -7,12 +7,7 @@
 # the default (a brick may stop at a slightly different opacity). Also shaded (ghost 2: the
 # gradients cross rank boundaries) at P = 2, 3, 5 and jittered at P = 3, against one process.
 set -u
-BR=$(readlink -f "$1")
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-cd "$T"
-MPIRUN=(mpirun --oversubscribe --allow-run-as-root -np)
-export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "$1"
 fails=0 passes=0
 common=(--size 72x60 --threads 1 --azimuth 35 --elevation 20 -q)
 check() {  # name, reference, image, tolerance

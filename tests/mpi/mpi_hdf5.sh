@@ -4,12 +4,7 @@
 # values read from a raw file in one process (tolerance 1/255, early termination off). Bad input
 # (a missing dataset, damaged compressed chunks) must end every rank with one message, no hang.
 set -u
-BR=$(readlink -f "$1")
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-cd "$T"
-MPIRUN=(mpirun --oversubscribe --allow-run-as-root -np)
-export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "$1"
 fails=0 passes=0
 fail() { fails=$((fails + 1)); echo "FAIL $*"; }
 

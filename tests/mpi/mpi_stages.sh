@@ -10,12 +10,7 @@
 # the gap itself is ~60 ms here against scheduling slices of a few ms. Charging that idle time to
 # `composite`, as brickray did before, or to nothing fails it.
 set -u
-BR=$(readlink -f "$1")
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-cd "$T"
-MPIRUN=(mpirun --oversubscribe --allow-run-as-root -np)
-export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "$1"
 fails=0 passes=0
 check() {  # name, stats file, python condition script reading s (the stats)
   if why=$(python3 - "$2" "$3" <<'PY'
