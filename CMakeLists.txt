@@ -66,6 +66,8 @@ target_compile_definitions(brickray_render PRIVATE
   "HWY_DISABLED_TARGETS=(${BRICKRAY_HWY_DISABLED_TARGETS})")
 brickray_stage(composite brickray_render TBB::tbb)
 brickray_stage(deliver brickray_composite PNG::PNG JPEG::JPEG)
+# The baseline renderers (VisIt's, for the paper's comparisons) sit on render and composite.
+brickray_stage(baseline brickray_composite)
 if(BRICKRAY_MPI)
   # The read stage uses MPI-IO and parallel HDF5; compositing uses point-to-point messages.
   target_link_libraries(brickray_read PUBLIC MPI::MPI_CXX)
@@ -75,7 +77,7 @@ if(BRICKRAY_MPI)
 endif()
 
 # The frame and the commands (everything but main) form a library so tests drive whole frames.
-brickray_stage(app brickray_read brickray_deliver)
+brickray_stage(app brickray_read brickray_deliver brickray_baseline)
 add_executable(brickray ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
 target_link_libraries(brickray PRIVATE brickray_app CLI11::CLI11)
 

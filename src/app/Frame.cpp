@@ -208,9 +208,12 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   f.times.total = secondsSince(tFrame);
   f.times.renderMax = spread[0], f.times.renderMin = -spread[1];
   f.times.samplesMax = spread[2], f.times.samplesMin = -spread[3];
-  f.times.waitMax = f.times.wait, f.times.compositeMax = f.times.composite;
+  summarizeFrame(comm, samples, f);
+}
 
-  if (distributed) {
+void summarizeFrame(Communicator& comm, double samples, Frame& f) {
+  f.times.waitMax = f.times.wait, f.times.compositeMax = f.times.composite;
+  if (comm.size() > 1) {
     // Per stage the mean over ranks, so that the stages add up (docs/design.md §7); the frame's
     // time is the slowest rank's; samples and bytes summed over ranks.
     double sums[7] = {f.times.metadata,  f.times.overhead, f.times.render, f.times.wait,

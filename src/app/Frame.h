@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "baseline/Baseline.h"
 #include "composite/Compositor.h"
 #include "core/Camera.h"
 #include "core/Communicator.h"
@@ -84,5 +85,13 @@ void renderFrame(Scene& scene, const View3D& view, int width, int height,
 // maximum over ranks per stage. `compositor` may be null when comm has one rank.
 void renderFrame(Scene& scene, Communicator& comm, Compositor* compositor, const View3D& view,
                  int width, int height, const RenderSettings& settings, Frame& frame);
+// Collective: the same frame by a baseline renderer (docs/design.md §8), with the same stages
+// and figures (BaselineFrame.cpp).
+void renderFrame(Scene& scene, Communicator& comm, BaselineRenderer& baseline, const View3D& view,
+                 int width, int height, const RenderSettings& settings, Frame& frame);
+// Collective when comm has several ranks: this rank's stage times (frame.times, with the
+// render and sample spread already set), `samples` and frame.bytesSent into the frame's
+// reported figures: per stage the mean over ranks, the frame the slowest rank's, `other` the rest.
+void summarizeFrame(Communicator& comm, double samples, Frame& frame);
 
 }  // namespace br

@@ -69,7 +69,10 @@ RunStats baseStats(const Options& o, const Scene& s) {
   r.bricks = int(s.decomposition.bricks.size());
   r.renderer = o.rendererName;
   r.compositor = "local";  // one rank: bricks composited in shared memory only
-  r.simd = o.render.simd == SimdMode::Scalar ? "scalar" : std::string(simdTargetName());
+  // The baselines' samplers are plain scalar C++ whatever --simd says.
+  r.simd = o.render.simd == SimdMode::Scalar || o.rendererName != "brickray"
+               ? "scalar"
+               : std::string(simdTargetName());
   r.readSeconds = s.readSeconds;
   r.io = ioMethodName(s.io);
   r.readBytesMax = s.readBytesMax, r.readBytesTotal = s.readBytesTotal;
@@ -105,6 +108,23 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// The baselines run as VisIt's did (docs/design.md §8): one thread per rank, their own exchange
+// instead of a --compositor, no jitter. Options that would not apply are refused.
+void validateBaseline(Options& o) {
+  const std::string& r = o.rendererName;
+  if (o.threads > 1)
+    throw UsageError("--renderer " + r +
+                     " runs one thread per rank, as VisIt's did: use one rank per core (mpirun "
+                     "-np N) instead of --threads " +
+                     std::to_string(o.threads));
+  o.threads = 1;
+  if (o.compositor != "auto" && !(r == "slivr" && o.compositor == "direct-send"))
+    throw UsageError("--renderer " + r + " composites with its own " +
+                     (r == "slivr" ? "direct send" : "sample exchange") + ", so --compositor " +
+                     o.compositor + " does not apply");
+  if (o.render.jitter) throw UsageError("--jitter is not available with --renderer " + r);
+}
+
 }  // namespace
 
 void validate(Options& o) {
@@ -114,9 +134,8 @@ void validate(Options& o) {
   oneOf("--compositor", o.compositor, compositorNames());
   if (!o.io.empty()) oneOf("--io", o.io, {"collective", "independent"});
   o.scene.io = o.io == "independent" ? IoMode::Independent : IoMode::Collective;
-  if (o.rendererName != "brickray")
-    throw UsageError("--renderer " + o.rendererName +
-                     " is not available; this build has the brickray ray caster only");
+  oneOf("--renderer", o.rendererName, rendererNames());
+  if (o.rendererName != "brickray") validateBaseline(o);
   if (!(o.render.samplingRate > 0) || o.render.samplingRate > 64)
     throw UsageError("--sampling-rate must be greater than 0 and at most 64");
   if (!(o.render.ert > 0) || o.render.ert > 1)
@@ -190,7 +209,10 @@ struct Session {
       : threads(threadCount(o)),
         comm(c),
         scene(threads.run([&] { return loadScene(o.scene, c); })) {
-    if (c.size() > 1) compositor = makeCompositor(o.compositor);
+    if (o.rendererName != "brickray")
+      baseline = makeBaseline(o.rendererName);
+    else if (c.size() > 1)
+      compositor = makeCompositor(o.compositor);
     // What ran, where it is not what was asked: the fewest threads any rank has, and the
     // bricks the decomposition made (it splits further until every brick fits 32-bit offsets).
     double fewest = threads.running();
@@ -212,11 +234,16 @@ struct Session {
   Scene scene;
   int threadsRunning = 1;  // the fewest threads that joined any rank's arena
   std::unique_ptr<Compositor> compositor;
+  std::unique_ptr<BaselineRenderer> baseline;  // --renderer sort-middle|slivr
   Frame frame;
   void render(const View3D& v, const Options& o) {
     // The rank's calls into the communicator stay on this thread: execute runs f on it.
-    threads.run(
-        [&] { renderFrame(scene, comm, compositor.get(), v, o.width, o.height, o.render, frame); });
+    threads.run([&] {
+      if (baseline)
+        renderFrame(scene, comm, *baseline, v, o.width, o.height, o.render, frame);
+      else
+        renderFrame(scene, comm, compositor.get(), v, o.width, o.height, o.render, frame);
+    });
   }
 };
 
@@ -229,6 +256,7 @@ void finishStats(RunStats& r, Session& ss) {
     r.compositor = ss.frame.report.algorithm;
     if (!ss.frame.report.reason.empty()) r.compositorReason = ss.frame.report.reason;
   }
+  if (ss.baseline) r.compositor = ss.frame.report.algorithm;  // its own exchange, at any P
   double rss[2] = {peakRssBytes(), 0};
   rss[1] = rss[0];
   ss.comm.allreduceMax(rss, 1);

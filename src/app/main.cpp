@@ -45,7 +45,8 @@ void addCommon(CLI::App* c, br::Options& o) {
   for (const std::string& n : br::compositorNames())
     compositors += (compositors.empty() ? "" : "|") + n;
   c->add_option("--compositor", o.compositor, compositors);
-  c->add_option("--renderer", o.rendererName, "renderer (brickray)");
+  c->add_option("--renderer", o.rendererName,
+                "brickray|sort-middle|slivr (the baselines: docs/design.md §8)");
   c->add_option("--simd", o.simd, "scalar|native");
   c->add_option("--ert", o.render.ert, "early ray termination opacity (1 disables)");
   c->add_option("--empty-skip", o.render.skipEmpty, "macrocell empty-space skipping (1/0)");

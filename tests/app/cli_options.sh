@@ -48,7 +48,14 @@ br_case; expect_fail "--size without a value" 2 "--size" render $M --size
 br_case; expect_fail "--simd avx" 2 "--simd must be one of scalar, native, not 'avx'" render $M --simd avx "${S[@]}"
 br_case; expect_fail "--compositor bogus" 2 "--compositor must be one of.*'bogus'" render $M --compositor bogus "${S[@]}"
 br_case; expect_fail "--io bogus" 2 "--io must be one of" render $M --io bogus "${S[@]}"
-br_case; expect_fail "--renderer ospray" 2 "--renderer ospray is not available" render $M --renderer ospray "${S[@]}"
+br_case; expect_fail "--renderer ospray" 2 "--renderer must be one of brickray, sort-middle, slivr, not 'ospray'" render $M --renderer ospray "${S[@]}"
+# The baselines run one thread per rank with their own exchange (docs/design.md §8).
+br_case; expect_fail "sort-middle --threads 2" 2 "--renderer sort-middle runs one thread per rank.*mpirun -np N.*--threads 2" render $M --renderer sort-middle --threads 2 "${S[@]}"
+br_case; expect_fail "slivr --threads 4" 2 "--renderer slivr runs one thread per rank" bench $M --renderer slivr --threads 4 --frames 2 --size 32x24
+br_case; expect_fail "sort-middle --compositor" 2 "--renderer sort-middle composites with its own sample exchange, so --compositor binary-swap does not apply" render $M --renderer sort-middle --compositor binary-swap "${S[@]}"
+br_case; expect_fail "sort-middle --compositor direct-send" 2 "own sample exchange, so --compositor direct-send" render $M --renderer sort-middle --compositor direct-send "${S[@]}"
+br_case; expect_fail "slivr --compositor radix-k" 2 "--renderer slivr composites with its own direct send, so --compositor radix-k does not apply" render $M --renderer slivr --compositor radix-k "${S[@]}"
+br_case; expect_fail "slivr --jitter" 2 "--jitter is not available with --renderer slivr" render $M --renderer slivr --jitter "${S[@]}"
 br_case; expect_fail "unknown colormap name" 2 "--colormap \"nosuch\" is neither.*viridis" render $M --colormap nosuch "${S[@]}"
 
 # ------------------------------------------------------------------ numbers
