@@ -47,6 +47,11 @@ else()
 endif()
 # expat: the XML parser VTK's own readers use, here for the header of .vti files.
 find_package(EXPAT REQUIRED)
+# brickray serve: Boost.Beast (header-only; Boost.System is header-only since 1.69) for HTTP and
+# WebSocket, libjpeg-turbo's TurboJPEG for interactive frames.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
 add_compile_options(-Wall -Wextra)
 
@@ -65,7 +70,7 @@ brickray_stage(render brickray_core hwy::hwy TBB::tbb)
 target_compile_definitions(brickray_render PRIVATE
   "HWY_DISABLED_TARGETS=(${BRICKRAY_HWY_DISABLED_TARGETS})")
 brickray_stage(composite brickray_render TBB::tbb)
-brickray_stage(deliver brickray_composite PNG::PNG JPEG::JPEG)
+brickray_stage(deliver brickray_composite PNG::PNG JPEG::JPEG PkgConfig::TURBOJPEG)
 # The baseline renderers (VisIt's, for the paper's comparisons) sit on render and composite.
 brickray_stage(baseline brickray_composite)
 if(BRICKRAY_MPI)
@@ -76,10 +81,24 @@ if(BRICKRAY_MPI)
   target_compile_definitions(brickray_composite PUBLIC BRICKRAY_HAVE_MPI=1)
 endif()
 
+# The server of brickray serve: HTTP/WebSocket, token, static files, the shared state and its
+# protocol. It knows frames only as JSON states and encoded bytes.
+brickray_stage(serve brickray_deliver Boost::headers Threads::Threads)
+target_compile_definitions(brickray_serve PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+
 # The frame and the commands (everything but main) form a library so tests drive whole frames.
-brickray_stage(app brickray_read brickray_deliver brickray_baseline)
+brickray_stage(app brickray_read brickray_deliver brickray_baseline brickray_serve)
 add_executable(brickray ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
 target_link_libraries(brickray PRIVATE brickray_app CLI11::CLI11)
+
+# The viewer's page: brickray serve looks for share/brickray/viewer next to its executable (this
+# build tree: a link to the sources, so edits show without a build) or in its install prefix.
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/brickray)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/viewer ${CMAKE_BINARY_DIR}/share/brickray/viewer
+     SYMBOLIC)
+include(GNUInstallDirs)
+install(TARGETS brickray RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/viewer/ DESTINATION ${CMAKE_INSTALL_DATADIR}/brickray/viewer)
 
 if(BRICKRAY_TESTS)
   enable_testing()

@@ -52,3 +52,23 @@ endif()
 # The set-up scripts (scripts/, .ci/run) on a copy with stubbed apt-get and cmake.
 add_test(NAME setup.scripts
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/setup_scripts.sh ${CMAKE_SOURCE_DIR})
+
+# brickray serve: the engine over real sockets (tests/serve/serve_*.py; Python's standard library
+# is the HTTP and WebSocket client; serve_lib.py is their shared helper, not a test). The still
+# tests run alone and under mpirun -np 3.
+file(GLOB _serve CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serve/serve_*.py)
+list(FILTER _serve EXCLUDE REGEX "serve_lib\\.py$")
+foreach(script ${_serve})
+  get_filename_component(_n ${script} NAME_WE)
+  add_test(NAME serve.${_n}
+    COMMAND ${Python3_EXECUTABLE} ${script} $<TARGET_FILE:brickray> ${BRICKRAY_DATA_DIR})
+  set_tests_properties(serve.${_n} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endforeach()
+if(BRICKRAY_MPI)
+  add_test(NAME serve.serve_still_mpi3
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/serve/serve_still.py
+            $<TARGET_FILE:brickray> ${BRICKRAY_DATA_DIR} 3)
+  set_tests_properties(serve.serve_still_mpi3 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()

@@ -27,6 +27,11 @@ struct Options {
   std::string scale;               // --scale SX,SY,SZ: View3D axis3DScales
   std::string memoryCheck = "on";  // --memory-check on|off
   int frames = 36;
+  // serve (docs/serve.md)
+  int port = 8080;
+  std::string bind = "127.0.0.1";
+  double targetMs = 50;  // interactive frame time the resolution adapts to
+  std::string viewer;    // --viewer DIR: another viewer folder than the installed one
   bool force = false;
   bool quiet = false;
 };
@@ -39,5 +44,7 @@ View3D initialView(const Options& o, const Scene& s);
 // Collective over comm: every rank runs them; rank 0 writes files and prints.
 int runRender(Options& o, Communicator& comm);
 int runBench(Options& o, Communicator& comm);
+// Serves the viewer until SIGINT or SIGTERM (src/app/Serve.cpp); 0 on a clean stop.
+int runServe(Options& o, Communicator& comm);
 
 }  // namespace br

@@ -1,5 +1,5 @@
-// brickray command line: render, bench, info, compare, simulate. Errors become one sentence on
-// stderr and exit 2 (usage) or 1 (input/output); internal invariant failures exit 3.
+// brickray command line: render, bench, serve, info, compare, simulate. Errors become one sentence
+// on stderr and exit 2 (usage) or 1 (input/output); internal invariant failures exit 3.
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
@@ -122,12 +122,13 @@ int runCompare(const CompareArgs& c) {
 bool knownCommand(int argc, char** argv, bool root) {
   if (argc < 2 || argv[1][0] == '-') return true;
   std::string cmd = argv[1];
-  if (cmd == "render" || cmd == "bench" || cmd == "info" || cmd == "compare" || cmd == "simulate")
+  if (cmd == "render" || cmd == "bench" || cmd == "serve" || cmd == "info" || cmd == "compare" ||
+      cmd == "simulate")
     return true;
   if (root)
-    std::cerr
-        << "brickray: unknown command '" << cmd
-        << "'; the commands are render, bench, info, compare and simulate (see brickray --help)\n";
+    std::cerr << "brickray: unknown command '" << cmd
+              << "'; the commands are render, bench, serve, info, compare and simulate (see "
+                 "brickray --help)\n";
   return false;
 }
 
@@ -169,6 +170,15 @@ int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
       app.add_subcommand("bench", "the frame-rate protocol: first frame, then N rotating frames");
   addCommon(bench, o);
   bench->add_option("--frames", o.frames, "timed frames (default 36)");
+  auto* serve = app.add_subcommand(
+      "serve", "serve the interactive viewer (docs/serve.md) until Ctrl-C or SIGTERM");
+  addCommon(serve, o);
+  serve->add_option("--port", o.port, "TCP port (default 8080; 0: a free port)");
+  serve->add_option("--bind", o.bind, "address to listen on (default 127.0.0.1, loopback only)");
+  serve->add_option("--target-ms", o.targetMs,
+                    "interactive frame time the resolution adapts to (default 50)");
+  serve->add_option("--viewer", o.viewer,
+                    "folder of the viewer's page (default: share/brickray/viewer)");
   InfoArgs infoArgs;
   auto* info = addInfo(app, infoArgs);
   CompareArgs compareArgs;
@@ -194,6 +204,8 @@ int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
     }
     if (*compare) return root ? runCompare(compareArgs) : 0;
     if (*simulate) return root ? br::runSimulate(simulateArgs, std::cout) : 0;
+    if (*serve && (serve->count("--out") || serve->count("--stats")))
+      throw br::UsageError("--out and --stats do not apply to serve: the viewer saves the still");
     br::agree(comm, [&] { br::validate(o); });
     if (!threadsAllowed) {
       if (root && !o.quiet)
@@ -202,6 +214,7 @@ int run(int argc, char** argv, br::Communicator& comm, bool threadsAllowed) {
       o.threads = 1;
       o.scene.showProgress = false;
     }
+    if (*serve) return br::runServe(o, comm);
     return *render ? br::runRender(o, comm) : br::runBench(o, comm);
   });
 }

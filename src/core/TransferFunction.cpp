@@ -203,8 +203,15 @@ double evalGaussian(const Gaussian& g, double u) {
 
 // ---------------------------------------------------------------- ParaView colour-map JSON
 
+// `subject` names the map in messages: 'colour map file "x.json"', "the state's colour map".
+[[noreturn]] void badMap(const std::string& subject, const std::string& why) {
+  throw InputError(subject + " " + why + ".");
+}
+std::string fileSubject(const std::string& path) {
+  return "colour map file \"" + path + "\"";
+}
 [[noreturn]] void badFile(const std::string& path, const std::string& why) {
-  throw InputError("colour map file \"" + path + "\" " + why + ".");
+  badMap(fileSubject(path), why);
 }
 
 json readJsonFile(const std::string& path) {
@@ -223,38 +230,39 @@ json readJsonFile(const std::string& path) {
   }
 }
 
-std::vector<double> numberList(const std::string& path, const json& j, const char* key) {
-  if (!j.is_array()) badFile(path, std::string("has a \"") + key + "\" that is not a list");
+std::vector<double> numberList(const std::string& subject, const json& j, const char* key) {
+  if (!j.is_array()) badMap(subject, std::string("has a \"") + key + "\" that is not a list");
   std::vector<double> v;
   for (const auto& e : j) {
     if (!e.is_number() || !std::isfinite(e.get<double>()))
-      badFile(path, std::string("has a \"") + key + "\" entry that is not a finite number");
+      badMap(subject, std::string("has a \"") + key + "\" entry that is not a finite number");
     v.push_back(e.get<double>());
   }
   if (v.empty() || v.size() % 4 != 0)
-    badFile(path,
-            std::string("has a \"") + key + "\" whose length is not a positive multiple of 4");
+    badMap(subject,
+           std::string("has a \"") + key + "\" whose length is not a positive multiple of 4");
   for (size_t i = 4; i < v.size(); i += 4)
-    if (v[i] < v[i - 4]) badFile(path, std::string("has \"") + key + "\" positions that decrease");
+    if (v[i] < v[i - 4])
+      badMap(subject, std::string("has \"") + key + "\" positions that decrease");
   return v;
 }
 
-// Reads `map` (and, when the file has "Points", `opacity`) from a ParaView preset file.
-void readParaViewFile(const std::string& path, ColorMap& map, std::vector<OpacityPoint>& opacity,
-                      bool& hasOpacity) {
-  json root = readJsonFile(path);
+// Reads `map` (and, when the preset has "Points", `opacity`) from a ParaView preset's JSON.
+void readParaViewMap(const std::string& subject, json root, ColorMap& map,
+                     std::vector<OpacityPoint>& opacity, bool& hasOpacity) {
   if (root.is_array()) {
     if (root.size() != 1)
-      badFile(path, "holds " + std::to_string(root.size()) + " colour maps, not exactly one");
+      badMap(subject, "holds " + std::to_string(root.size()) + " colour maps, not exactly one");
     root = root[0];
   }
-  if (!root.is_object()) badFile(path, "is not a ParaView colour map (an object or a list of one)");
-  if (!root.contains("RGBPoints")) badFile(path, "has no \"RGBPoints\" list");
-  std::vector<double> rgb = numberList(path, root["RGBPoints"], "RGBPoints");
+  if (!root.is_object())
+    badMap(subject, "is not a ParaView colour map (an object or a list of one)");
+  if (!root.contains("RGBPoints")) badMap(subject, "has no \"RGBPoints\" list");
+  std::vector<double> rgb = numberList(subject, root["RGBPoints"], "RGBPoints");
   map.points.clear();
   for (size_t i = 0; i < rgb.size(); i += 4) {
     for (int c = 1; c <= 3; ++c)
-      if (rgb[i + c] < 0 || rgb[i + c] > 1) badFile(path, "has an RGBPoints colour outside 0..1");
+      if (rgb[i + c] < 0 || rgb[i + c] > 1) badMap(subject, "has an RGBPoints colour outside 0..1");
     map.points.push_back({rgb[i], {rgb[i + 1], rgb[i + 2], rgb[i + 3]}});
   }
   map.space = ColorSpace::RGB;
@@ -270,16 +278,16 @@ void readParaViewFile(const std::string& path, ColorMap& map, std::vector<Opacit
     else if (s == "Diverging")
       map.space = ColorSpace::Diverging;
     else
-      badFile(path, "has a ColorSpace other than RGB, HSV, Lab or Diverging");
+      badMap(subject, "has a ColorSpace other than RGB, HSV, Lab or Diverging");
   }
   hasOpacity = root.contains("Points");
   if (hasOpacity) {
-    std::vector<double> pts = numberList(path, root["Points"], "Points");
+    std::vector<double> pts = numberList(subject, root["Points"], "Points");
     opacity.clear();
     for (size_t i = 0; i < pts.size(); i += 4) {
       if (pts[i + 1] < 0 || pts[i + 1] > 1 || pts[i + 2] < 0 || pts[i + 2] > 1 || pts[i + 3] < 0 ||
           pts[i + 3] > 1)
-        badFile(path, "has a Points opacity, midpoint or sharpness outside 0..1");
+        badMap(subject, "has a Points opacity, midpoint or sharpness outside 0..1");
       opacity.push_back({pts[i], pts[i + 1], pts[i + 2], pts[i + 3]});
     }
   }
@@ -288,10 +296,10 @@ void readParaViewFile(const std::string& path, ColorMap& map, std::vector<Opacit
 // ParaView applies a preset by mapping the points' own span onto the range in use; here that
 // range is u in [0, 1]. A single point (or a zero span) stays a constant.
 template <typename P>
-void rescaleToUnit(std::vector<P>& pts, const std::string& path) {
+void rescaleToUnit(std::vector<P>& pts, const std::string& subject) {
   double lo = pts.front().x, hi = pts.back().x;
   if (pts.size() > 1 && !(hi > lo))
-    badFile(path, "has several points that all sit at the same position");
+    badMap(subject, "has several points that all sit at the same position");
   for (auto& p : pts) p.x = pts.size() > 1 ? (p.x - lo) / (hi - lo) : 0.0;
 }
 
@@ -326,12 +334,23 @@ TransferFunction buildTransferFunction(const TransferFunctionSpec& spec) {
   bool hasFileOpacity = false;
   std::string cm = trim(spec.colormap);
   if (cm.empty()) cm = "cool-to-warm";
-  if (auto named = namedColorMap(cm)) {
+  if (!spec.colormapJson.empty()) {
+    const std::string subject = "the state's colour map";
+    json root;
+    try {
+      root = json::parse(spec.colormapJson);
+    } catch (const json::exception&) {
+      badMap(subject, "is not valid JSON");
+    }
+    readParaViewMap(subject, std::move(root), map, fileOpacity, hasFileOpacity);
+    rescaleToUnit(map.points, subject);
+    if (hasFileOpacity) rescaleToUnit(fileOpacity, subject);
+  } else if (auto named = namedColorMap(cm)) {
     map = *named;
   } else if (endsWithJson(cm)) {
-    readParaViewFile(cm, map, fileOpacity, hasFileOpacity);
-    rescaleToUnit(map.points, cm);
-    if (hasFileOpacity) rescaleToUnit(fileOpacity, cm);
+    readParaViewMap(fileSubject(cm), readJsonFile(cm), map, fileOpacity, hasFileOpacity);
+    rescaleToUnit(map.points, fileSubject(cm));
+    if (hasFileOpacity) rescaleToUnit(fileOpacity, fileSubject(cm));
   } else {
     std::string names;
     for (const auto& n : colorMapNames()) names += (names.empty() ? "" : ", ") + n;

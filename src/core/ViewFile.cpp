@@ -25,10 +25,11 @@ constexpr const char* kVisItOnly[] = {
 
 class Reader {
  public:
-  Reader(std::string path, json root) : path_(std::move(path)), root_(std::move(root)) {}
+  // `subject` names the view in messages: 'view file "v.json"', 'the state\'s view'.
+  Reader(std::string subject, json root) : subject_(std::move(subject)), root_(std::move(root)) {}
 
   [[noreturn]] void fail(const std::string& why) const {
-    throw InputError("view file \"" + path_ + "\" " + why + ".");
+    throw InputError(subject_ + " " + why + ".");
   }
 
   double number(const json& j, const std::string& key) const {
@@ -104,7 +105,7 @@ class Reader {
   }
 
  private:
-  std::string path_;
+  std::string subject_;
   json root_;
 };
 
@@ -127,7 +128,17 @@ View3D readViewFile(const std::string& path, const View3D& defaults) {
     std::replace(msg.begin(), msg.end(), '\n', ' ');
     throw InputError("view file \"" + path + "\" is not valid JSON (" + msg + ").");
   }
-  return Reader(path, std::move(root)).read(defaults);
+  return Reader("view file \"" + path + "\"", std::move(root)).read(defaults);
+}
+
+View3D viewFromJson(const std::string& text, const View3D& defaults, const std::string& subject) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::exception&) {
+    throw InputError(subject + " is not valid JSON.");
+  }
+  return Reader(subject, std::move(root)).read(defaults);
 }
 
 View3D readViewFile(const std::string& path) {

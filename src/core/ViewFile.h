@@ -11,6 +11,9 @@ namespace br {
 // viewUp parallel to viewNormal, viewAngle outside (0, 180), parallelScale or imageZoom not
 // positive, nearPlane not below farPlane, axis3DScales not positive) throw InputError.
 View3D readViewFile(const std::string& path, const View3D& defaults);
+// The same from JSON text held in memory (brickray serve's state); `subject` names it in the
+// messages ("the state's view").
+View3D viewFromJson(const std::string& text, const View3D& defaults, const std::string& subject);
 // The same with View3D{}'s defaults for missing keys.
 View3D readViewFile(const std::string& path);
 

@@ -101,8 +101,17 @@ void pngOnError(png_structp png, png_const_charp msg) {
 }
 void pngOnWarning(png_structp, png_const_charp) {}
 
-// Returns false with err filled on failure. Plain C locals only (see the file comment).
-bool encodePng(FILE* f, png_bytep* rows, int w, int h, PngError& err) {
+// Appends libpng's output to a std::vector<unsigned char> reserved large enough beforehand.
+void pngToMemory(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+void pngFlush(png_structp) {}
+
+// Returns false with err filled on failure. Plain C locals only (see the file comment). Writes
+// to f, or to `memory` (at zlib's fastest level: the stills of brickray serve) when f is null.
+bool encodePng(FILE* f, std::vector<unsigned char>* memory, png_bytep* rows, int w, int h,
+               PngError& err) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, pngOnError, pngOnWarning);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
@@ -110,7 +119,12 @@ bool encodePng(FILE* f, png_bytep* rows, int w, int h, PngError& err) {
     png_destroy_write_struct(&png, &info);
     return false;
   }
-  png_init_io(png, f);
+  if (f) {
+    png_init_io(png, f);
+  } else {
+    png_set_write_fn(png, memory, pngToMemory, pngFlush);
+    png_set_compression_level(png, 1);
+  }
   png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_text text;
@@ -178,6 +192,34 @@ unsigned char to8(float v) {
 
 }  // namespace
 
+std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>& background) {
+  // The background is applied here and nowhere else: partial and composited images stay
+  // premultiplied and transparent where nothing was hit.
+  std::vector<unsigned char> rgb(size_t(img.width) * size_t(img.height) * 3);
+  for (size_t p = 0; p < size_t(img.width) * size_t(img.height); ++p) {
+    const float* c = img.rgba.data() + p * 4;
+    float a = std::isfinite(c[3]) ? std::clamp(c[3], 0.0f, 1.0f) : 1.0f;
+    for (int k = 0; k < 3; ++k)
+      rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
+  }
+  return rgb;
+}
+
+std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int width, int height) {
+  BR_CHECK_EQ(rgb.size(), size_t(width) * size_t(height) * 3);
+  std::vector<png_bytep> rows(static_cast<size_t>(height));
+  for (int y = 0; y < height; ++y)
+    rows[size_t(y)] = const_cast<png_bytep>(rgb.data()) + size_t(y) * width * 3;
+  std::vector<unsigned char> out;
+  // Never reallocated inside libpng: an RGB PNG at level 1 stays below raw + filter bytes + zlib's
+  // block overhead (5 bytes per 16 KiB block) + the chunks.
+  out.reserve(rgb.size() + size_t(height) + rgb.size() / 1024 + 4096);
+  PngError err;
+  if (!encodePng(nullptr, &out, rows.data(), width, height, err))
+    throw OutputError(std::string("the PNG could not be encoded: ") + err.message);
+  return out;
+}
+
 void checkImagePath(const std::string& path, bool force) {
   formatOf(path);
   requireWritableOutput(path, "the image", force, writtenByBrickray);
@@ -191,22 +233,14 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
 
   checkImagePath(path, force);
 
-  // The background is applied here and nowhere else: partial and composited images stay
-  // premultiplied and transparent where nothing was hit.
-  std::vector<unsigned char> rgb(size_t(img.width) * size_t(img.height) * 3);
-  for (size_t p = 0; p < size_t(img.width) * size_t(img.height); ++p) {
-    const float* c = img.rgba.data() + p * 4;
-    float a = std::isfinite(c[3]) ? std::clamp(c[3], 0.0f, 1.0f) : 1.0f;
-    for (int k = 0; k < 3; ++k)
-      rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
-  }
-
+  std::vector<unsigned char> rgb = finalRgb(img, background);
   OutputFile tmp(path, "the image");
   if (format == Format::Png) {
     std::vector<png_bytep> rows(size_t(img.height));
     for (int y = 0; y < img.height; ++y) rows[size_t(y)] = rgb.data() + size_t(y) * img.width * 3;
     PngError err;
-    if (!encodePng(tmp.file(), rows.data(), img.width, img.height, err)) tmp.fail(err.message);
+    if (!encodePng(tmp.file(), nullptr, rows.data(), img.width, img.height, err))
+      tmp.fail(err.message);
   } else {
     JpegError err;
     std::snprintf(err.message, sizeof err.message, "unknown libjpeg error");

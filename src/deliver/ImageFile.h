@@ -18,6 +18,12 @@ namespace br {
 void writeImage(const Image& img, const std::array<float, 3>& background, const std::string& path,
                 bool force);
 
+// The final image's 8-bit opaque RGB, row 0 on top: the background applied once (out = C + (1 -
+// A) * bg) and rounded, exactly as writeImage writes it.
+std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>& background);
+// That RGB as a PNG file's bytes in memory (brickray serve's stills). OutputError on failure.
+std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int width, int height);
+
 // The checks writeImage makes before writing (extension, folder, foreign file), for callers
 // that want to fail before spending a render on an image that cannot be written.
 void checkImagePath(const std::string& path, bool force);
