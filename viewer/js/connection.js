@@ -1,0 +1,43 @@
+// The WebSocket to the engine (docs/serve.md): JSON text messages both ways, pictures as binary
+// messages (4-byte little-endian header length, the JSON header, the encoded image). Reconnects
+// after a lost connection.
+
+export class Connection {
+  constructor(token, handlers) {
+    this.token = token;
+    this.handlers = handlers;  // {message(obj), frame(header, blob), open(), close()}
+    this.ws = null;
+    this.retry = 500;
+    this.connect();
+  }
+  connect() {
+    const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
+    const ws = new WebSocket(`${proto}//${location.host}/ws?token=${encodeURIComponent(this.token)}`);
+    ws.binaryType = 'arraybuffer';
+    ws.onopen = () => { this.retry = 500; this.handlers.open?.(); };
+    ws.onmessage = (ev) => {
+      if (typeof ev.data === 'string') {
+        let m;
+        try { m = JSON.parse(ev.data); } catch { return; }
+        this.handlers.message(m);
+      } else {
+        const buf = ev.data, len = new DataView(buf).getUint32(0, true);
+        const header = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 4, len)));
+        const type = header.format === 'png' ? 'image/png' : 'image/jpeg';
+        this.handlers.frame(header, new Blob([new Uint8Array(buf, 4 + len)], { type }));
+      }
+    };
+    ws.onclose = () => {
+      this.handlers.close?.();
+      setTimeout(() => this.connect(), this.retry);
+      this.retry = Math.min(5000, this.retry * 2);
+    };
+    this.ws = ws;
+  }
+  get open() { return this.ws && this.ws.readyState === WebSocket.OPEN; }
+  send(obj) {
+    if (!this.open) return false;
+    this.ws.send(JSON.stringify(obj));
+    return true;
+  }
+}
