@@ -72,3 +72,6 @@ if(BRICKRAY_MPI)
   set_tests_properties(serve.serve_still_mpi3 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
+
+# The browser viewer of brickray serve: Node unit tests and headless-Chromium end-to-end tests.
+add_subdirectory(viewer)

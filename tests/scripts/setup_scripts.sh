@@ -15,7 +15,7 @@ check() { if eval "$2"; then pass "$1"; else fail "$1" "${3:-$2}"; fi; }
 
 # Packages only the tests need: none may be installed by the demo.
 TEST_ONLY=(libgtest-dev libbenchmark-dev python3-numpy hdf5-tools python3-h5py netcdf-bin
-           python3-netcdf4 teem-apps python3-vtk9 python3-paraview clang-format mricron-data
+           python3-netcdf4 teem-apps python3-vtk9 python3-paraview clang-format chromium npm mricron-data
            python3-nibabel invesalius-examples python3-griddataformats ferret-datasets)
 DATA_PKGS=(mricron-data python3-nibabel invesalius-examples python3-griddataformats ferret-datasets)
 
@@ -49,6 +49,10 @@ check "scripts/deps --test installs the build packages, GoogleTest and the five 
   '[[ -z $absent ]]' "missing: $absent"
 nope=$(BRICKRAY_PYTHON=/bin/false "$SRC/scripts/deps" --test --list)
 check "without an importable VTK Python, --test installs python3-vtk9" 'in_list python3-vtk9 "$nope"'
+check "scripts/deps --test installs Debian's Chromium for the viewer's browser tests" 'in_list chromium "$tests"'
+nonpm=$(BRICKRAY_NPM=/nonexistent/npm BRICKRAY_PYTHON=/usr/bin/python3 "$SRC/scripts/deps" --test --list)
+withnpm=$(BRICKRAY_NPM=/bin/true BRICKRAY_PYTHON=/usr/bin/python3 "$SRC/scripts/deps" --test --list)
+check "npm is asked for only where no npm command exists" 'in_list npm "$nonpm" && ! in_list npm "$withnpm"'
 # A Python that has vtkmodules (ParaView's or python3-vtk9's): python3-vtk9 must not be asked for.
 mkdir -p "$T/fakevtk/vtkmodules"
 : >"$T/fakevtk/vtkmodules/__init__.py"

@@ -25,6 +25,6 @@ export function renderCommand(info, state, files = {}) {
   a.push('--ert', n(o.ert), '--empty-skip', o.skipEmpty ? '1' : '0');
   a.push('--background', o.background.map(n).join(','));
   a.push('--compositor', q(o.compositor));
-  a.push('--out', 'brickray-still.png');
+  a.push('--out', 'brickray-render.png');
   return a.join(' ');
 }
