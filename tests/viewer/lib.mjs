@@ -4,11 +4,11 @@
 import { spawn, spawnSync } from 'node:child_process';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join } from 'node:path';
+import { join, resolve } from 'node:path';
 import { createRequire } from 'node:module';
 
 // puppeteer-core lives in the build tree (the CTest fixture's `npm ci`): BRICKRAY_NODE_MODULES.
-const require = createRequire(join(process.env.BRICKRAY_NODE_MODULES ?? '.', 'x.js'));
+const require = createRequire(join(resolve(process.env.BRICKRAY_NODE_MODULES ?? '.'), 'x.js'));
 const puppeteer = require('puppeteer-core');
 
 export const CHROMIUM = process.env.BRICKRAY_CHROMIUM ?? '/usr/bin/chromium';

@@ -15,7 +15,7 @@ import { download, downloadUrl, viewJson } from './save.js';
 const $ = (id) => document.getElementById(id);
 const token = new URLSearchParams(location.search).get('token') ?? '';
 const withToken = (path) => (token ? `${path}${path.includes('?') ? '&' : '?'}token=${encodeURIComponent(token)}` : path);
-const stats = new FrameStats();
+let stats = new FrameStats({ keep: 2000 });
 const canvas = $('picture'), ctx = canvas.getContext('2d');
 
 let info = null, state = null, clientId = null, seq = 0;
@@ -31,6 +31,10 @@ const api = (window.brickray = {
   viewJson: () => viewJson(state.view),
   transferJson: () => transferJson(),
   change: (partial, interactive = false) => change(partial, interactive),
+  // For benchmarks: start the counts afresh; with frameLog an array, every shown frame's
+  // {t, header} is appended to it (t: performance.now() when drawn).
+  resetStats: () => { stats = new FrameStats({ keep: 2000 }); api.stats = stats.snapshot(performance.now()); },
+  frameLog: null,
 });
 
 // ---- state: local copy, changes sent to the engine ----
@@ -102,7 +106,9 @@ const conn = new Connection(token, {
       ctx.drawImage(bmp, 0, 0, W, H);
       bmp.close();
       lastHeader = header;
-      stats.frameShown(header.seq ?? 0, performance.now());
+      const t = performance.now();
+      stats.frameShown(header.seq ?? 0, t);
+      api.frameLog?.push({ t, header });
       showStats();
     }).catch(() => { decoding -= 1; });
   },
