@@ -47,7 +47,7 @@ await L.main(async () => {
   const a = await L.openViewer(browser, engine);
 
   // 1. The page loads with the token and shows the volume.
-  await L.waitStill(a);
+  await L.waitStill(a, 1, 90, 1280);  // the page's own size, not the engine's first one
   let pic = await L.picture(a);
   await shot(a, 'loaded');
   L.check(`the page shows the volume${tag}: ${(pic.foreground * 100).toFixed(1)}% of the picture is not background`, pic.foreground > 0.02);
@@ -77,6 +77,22 @@ await L.main(async () => {
     JSON.stringify(frames.map((f) => [f.still, f.format, f.width])));
   const stats = await a.evaluate(() => window.brickray.stats);
   L.check('window.brickray.stats counts frames and the input-to-picture latency', stats.framesShown >= 2 && stats.latencyMs.median > 0 && stats.latencyMs.p95 >= stats.latencyMs.median, JSON.stringify(stats));
+
+  // Reset (the R key) brings back the view the engine started with; an axis view button its axis.
+  await a.focus('#picture');
+  await a.keyboard.press('r');
+  await nextStill(a);
+  let reset = await L.getJson(engine, '/state.json');
+  L.check('R resets /state.json\'s view to the starting view', JSON.stringify(reset.view.viewNormal) === JSON.stringify(normal0), JSON.stringify(reset.view.viewNormal));
+  L.check('…and the page shows the starting picture again', (await L.picture(a)).digest === before);
+  await a.click('#axes [data-axis="-x"]');
+  await nextStill(a);
+  reset = await L.getJson(engine, '/state.json');
+  L.check('the -X button puts the eye on -x', reset.view.viewNormal.join() === '-1,0,0', reset.view.viewNormal.join());
+  await a.keyboard.press('o');
+  await nextStill(a);
+  L.check('O switches to orthographic', (await L.getJson(engine, '/state.json')).view.perspective === false);
+  pic = await L.picture(a);
 
   // 3. Transfer-function edits change it: a point added by double-click, a Gaussian by shift+click,
   //    another colour map.
@@ -143,7 +159,7 @@ await L.main(async () => {
 
   // 5. Two tabs see the same state; either drives, both see the frames.
   const b = await L.openViewer(browser, engine);
-  await L.waitStill(b);
+  await L.waitStill(b, 1, 90, 1280);
   const [sa, sb] = await Promise.all([a.evaluate(() => window.brickray.state), b.evaluate(() => window.brickray.state)]);
   L.check('a second tab starts from the shared state', JSON.stringify(sa) === JSON.stringify(sb), `${JSON.stringify(sa)}\n vs ${JSON.stringify(sb)}`);
   const na = await L.framesShown(a);

@@ -21,6 +21,7 @@ const canvas = $('picture'), ctx = canvas.getContext('2d');
 let info = null, state = null, clientId = null, seq = 0;
 let pending = null, pendingInteractive = false, flushScheduled = false;
 let editing = null;          // the top-level key the user is dragging ('view' | 'transfer'), null at rest
+let awaitingReset = false;
 let lastHeader = null, decoding = 0, drawnFrame = 0, arrived = 0;
 
 const api = (window.brickray = {
@@ -82,6 +83,10 @@ const conn = new Connection(token, {
       fitSize();
       conn.send({ type: 'histogram', bins: 256 });
     } else if (m.type === 'state') {
+      // Our own changes are already in the local state, and an echo of an older message of ours
+      // (the engine may skip queued states) would step a drag back: only a reset's is applied.
+      if (m.by === clientId && !awaitingReset) return;
+      awaitingReset = false;
       const old = state;
       applyRemote(m.state);
       if (old && (old.timeStep !== state.timeStep || old.variable !== state.variable)) conn.send({ type: 'histogram', bins: 256 });
@@ -211,10 +216,13 @@ $('bg').oninput = (e) => {
   opt({ background: [1, 3, 5].map((i) => Number((parseInt(h.slice(i, i + 2), 16) / 255).toFixed(4))) });
 };
 $('compositor').onchange = (e) => opt({ compositor: e.target.value });
-$('variable').onchange = (e) => change({ variable: e.target.value }, false);
-$('time').onchange = (e) => change({ timeStep: Number(e.target.value) }, false);
+// A new variable or step has its own histogram (the socket keeps the order: state, then request).
+const histogramAfter = (partial) => { change(partial, false); conn.send({ type: 'histogram', bins: 256 }); };
+$('variable').onchange = (e) => histogramAfter({ variable: e.target.value });
+$('time').onchange = (e) => histogramAfter({ timeStep: Number(e.target.value) });
 for (const b of $('axes').querySelectorAll('[data-axis]')) b.onclick = () => change({ view: axisView(state.view, b.dataset.axis) }, false);
-$('reset').onclick = () => conn.send({ type: 'resetView' });
+const resetView = () => { if (conn.send({ type: 'resetView' })) awaitingReset = true; };
+$('reset').onclick = resetView;
 
 // ---- saving ----
 function transferJson() {
@@ -238,14 +246,14 @@ $('cmdsave').onclick = () => download('brickray-render.sh', `#!/bin/sh\n${$('cmd
 
 // ---- keyboard ----
 attachKeys({
-  reset: () => conn.send({ type: 'resetView' }),
+  reset: resetView,
   axis: (a) => change({ view: axisView(state.view, a) }, false),
   projection: () => change({ view: { ...state.view, perspective: !state.view.perspective } }, false),
   shade: () => opt({ shade: !state.options.shade }),
   gauss: () => editor.addGaussian(),
   remove: () => editor.removeSelected(),
   log: () => { $('histlog').click(); },
-  time: (d) => { if (info.timeSteps > 1) change({ timeStep: Math.min(info.timeSteps - 1, Math.max(0, (state.timeStep ?? 0) + d)) }, false); },
+  time: (d) => { if (info.timeSteps > 1) histogramAfter({ timeStep: Math.min(info.timeSteps - 1, Math.max(0, (state.timeStep ?? 0) + d)) }); },
   zoom: (f) => change({ view: zoom(state.view, f) }, false),
   arrow: (dx, dy, mode) => change({ view: mode === 'pan' ? pan(state.view, dx * 20, -dy * 20, canvas.clientWidth, canvas.clientHeight)
                                                        : turn(state.view, dx * 10, dy * 10) }, false),
