@@ -19,7 +19,7 @@ let stats = new FrameStats({ keep: 2000 });
 const canvas = $('picture'), ctx = canvas.getContext('2d');
 
 let info = null, state = null, clientId = null, seq = 0;
-let pending = null, pendingInteractive = false, flushScheduled = false;
+let pending = null, pendingSince = 0, pendingInteractive = false, flushScheduled = false;
 let editing = null;          // the top-level key the user is dragging ('view' | 'transfer'), null at rest
 let awaitingReset = false;
 let lastHeader = null, decoding = 0, drawnFrame = 0, arrived = 0;
@@ -47,6 +47,7 @@ function merge(into, partial) {
 function change(partial, interactive) {
   if (!state) return;
   merge(state, partial);
+  if (!pending) pendingSince = performance.now();  // latency counts from the first input it holds
   pending = merge(pending ?? {}, partial);
   pendingInteractive = interactive;
   editing = interactive ? Object.keys(partial)[0] : null;
@@ -58,7 +59,7 @@ function flush() {
   flushScheduled = false;
   if (!pending) return;
   seq += 1;
-  if (conn.send({ type: 'state', state: pending, interactive: pendingInteractive, seq })) stats.sentInput(seq, performance.now());
+  if (conn.send({ type: 'state', state: pending, interactive: pendingInteractive, seq })) stats.sentInput(seq, pendingSince);
   pending = null;
 }
 function applyRemote(remote) {
@@ -119,11 +120,12 @@ const conn = new Connection(token, {
   },
 });
 
-// ---- size: the picture fills the window (device pixels) ----
+// ---- size: the picture fills the window ----
 function fitSize() {
   if (!state || !info) return;
-  const dpr = window.devicePixelRatio || 1, max = info.maxImage ?? 8192;
-  const size = [Math.min(max, Math.max(1, Math.round(innerWidth * dpr))), Math.min(max, Math.max(1, Math.round(innerHeight * dpr)))];
+  // CSS pixels, not device pixels: a HiDPI screen would quadruple every frame's cost.
+  const max = info.maxImage ?? 8192, side = (x) => Math.min(max, Math.max(1, Math.round(x)));
+  const size = [side(innerWidth), side(innerHeight)];
   if (size[0] !== state.size[0] || size[1] !== state.size[1]) change({ size }, false);
 }
 let resizeTimer = 0;
