@@ -178,5 +178,13 @@ await L.main(async () => {
   await L.drag(a, [700, 360], [760, 300], 6);
   await L.waitStill(a, nb + 1);
   L.check('tab A goes on after tab B closed', (await L.framesShown(a)) > nb);
+  // After the first load the engine's cookie stands in for the token: a tab opened on the bare
+  // origin gets the page, the socket and a still.
+  const c = await browser.newPage();
+  await c.setViewport({ width: 1280, height: 720 });
+  await c.goto(`${engine.origin}/`, { waitUntil: 'load' });
+  await L.waitStill(c, 1, 90, 1280);
+  L.check('a tab without the token in its URL gets in with the cookie', (await L.picture(c)).foreground > 0.02);
+  await c.close();
   L.check('no script errors in the page', a.errors.length === 0, a.errors.join('; '));
 }, 420);

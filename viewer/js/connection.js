@@ -12,7 +12,9 @@ export class Connection {
   }
   connect() {
     const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
-    const ws = new WebSocket(`${proto}//${location.host}/ws?token=${encodeURIComponent(this.token)}`);
+    // Without a token in the page's URL the engine's cookie (set by the first page load) lets us in.
+    const query = this.token ? `?token=${encodeURIComponent(this.token)}` : '';
+    const ws = new WebSocket(`${proto}//${location.host}/ws${query}`);
     ws.binaryType = 'arraybuffer';
     ws.onopen = () => { this.retry = 500; this.handlers.open?.(); };
     ws.onmessage = (ev) => {

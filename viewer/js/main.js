@@ -75,7 +75,14 @@ async function resync() {
 // ---- engine messages ----
 const conn = new Connection(token, {
   open: () => { $('conn').textContent = ''; },
-  close: () => { $('conn').textContent = 'reconnecting…'; },
+  close: async () => {
+    $('conn').textContent = 'reconnecting…';
+    // A refused token looks like a lost connection to a WebSocket; HTTP tells them apart.
+    try {
+      const r = await fetch(withToken('/info.json'));
+      if (r.status === 401 || r.status === 403) $('conn').textContent = 'the token is missing or wrong: open the URL brickray serve printed';
+    } catch { $('conn').textContent = 'the engine is gone: reconnecting…'; }
+  },
   message(m) {
     if (m.type === 'hello') {
       info = m.info; clientId = m.clientId;
