@@ -26,7 +26,7 @@ await L.main(async () => {
     // brickray bench's mean frame for the same input, size and P (the still's yardstick).
     const statsFile = L.join(L.tmp, `bench-${P}.json`);
     const benchArgs = ['bench', input, '--size', size, '--stats', statsFile, '-q'];
-    const b = P > 1 ? L.spawnSync('mpirun', ['--oversubscribe', '-np', String(P), br, ...benchArgs], { encoding: 'utf8' })
+    const b = P > 1 ? L.spawnSync('mpirun', ['--oversubscribe', '--allow-run-as-root', '-np', String(P), br, ...benchArgs], { encoding: 'utf8' })
                     : L.spawnSync(br, benchArgs, { encoding: 'utf8' });
     if (b.status !== 0) throw new Error(`brickray bench: ${b.stderr}`);
     const bench = JSON.parse(readFileSync(statsFile, 'utf8'));

@@ -8,6 +8,7 @@
 import * as L from './lib.mjs';
 import { readFileSync, existsSync, mkdirSync, readdirSync } from 'node:fs';
 import { dirname, resolve } from 'node:path';
+import { parseSpec } from '../../viewer/js/opacity.js';
 
 const br = resolve(process.argv[2]);
 const ranks = Number(process.argv[3] ?? 1);
@@ -102,7 +103,7 @@ await L.main(async () => {
   await nextStill(a);
   st = await L.getJson(engine, '/state.json');
   pic = await L.picture(a);
-  L.check('a double-click in the editor adds an opacity point to the state', st.transfer.opacity !== spec0 && st.transfer.opacity.split(';').length === spec0.split(';').length + 1, st.transfer.opacity);
+  L.check('a double-click in the editor adds an opacity point to the state', parseSpec(st.transfer.opacity).points.length === parseSpec(spec0).points.length + 1, `${JSON.stringify(spec0)} -> ${st.transfer.opacity}`);
   L.check('the added point changes the picture', pic.digest !== digest1);
   await a.keyboard.down('Shift');
   await a.mouse.click(tf.x + tf.width * 0.3, tf.y + tf.height * 0.4);
@@ -145,7 +146,7 @@ await L.main(async () => {
   await waitFile(dl, 'brickray-view.json');
   await waitFile(dl, 'brickray-transfer.json');
   const sh = await waitFile(dl, 'brickray-render.sh');
-  const cmd = readFileSync(sh, 'utf8');
+  const cmd = readFileSync(sh, 'utf8').split('\n').find((l) => l.includes('brickray render'));
   L.check('the command line names the loaded map\'s file, the view file and the options', /--colormap brickray-transfer\.json/.test(cmd) && /--view brickray-view\.json/.test(cmd) && /--shade/.test(cmd) && /--range 0\.05:0\.95/.test(cmd) && (ranks === 1 || cmd.startsWith(`mpirun -np ${ranks} `)), cmd);
   const env = { ...process.env, PATH: `${dirname(br)}:${process.env.PATH}`, OMPI_MCA_rmaps_base_oversubscribe: '1', OMPI_ALLOW_RUN_AS_ROOT: '1', OMPI_ALLOW_RUN_AS_ROOT_CONFIRM: '1' };
   const run = L.spawnSync('sh', [sh], { cwd: dl, env, encoding: 'utf8' });

@@ -51,7 +51,7 @@ export async function launch() {
 // once it prints its URL line.
 export function startEngine(brickray, input, args = [], { ranks = 1 } = {}) {
   const cmd = ranks > 1 ? 'mpirun' : brickray;
-  const argv = [...(ranks > 1 ? ['--oversubscribe', '-np', String(ranks), brickray] : []), 'serve', input, '--port', '0', ...args];
+  const argv = [...(ranks > 1 ? ['--oversubscribe', '--allow-run-as-root', '-np', String(ranks), brickray] : []), 'serve', input, '--port', '0', ...args];
   const proc = spawn(cmd, argv, { stdio: ['ignore', 'pipe', 'pipe'] });
   let out = '';
   atExit(() => new Promise((res) => {

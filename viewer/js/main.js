@@ -172,9 +172,11 @@ function syncUi() {
   editor.draw();
   const focused = document.activeElement;
   const put = (id, v) => { if ($(id) !== focused) $(id).value = v; };
-  put('rlo', String((t.range ?? info.range)[0]));
-  put('rhi', String((t.range ?? info.range)[1]));
-  $('spec').textContent = t.opacity;
+  // The data range shown to 6 digits (the state keeps null: the exact data range); a set range as is.
+  const shown = t.range ?? info.range.map((x) => Number(x.toPrecision(6)));
+  put('rlo', String(shown[0]));
+  put('rhi', String(shown[1]));
+  $('spec').textContent = t.opacity.trim() === '' ? `default (${DEFAULT_SPEC})` : t.opacity;
   put('rate', String(o.samplingRate));
   $('rateval').textContent = String(o.samplingRate);
   $('shade').checked = o.shade;
