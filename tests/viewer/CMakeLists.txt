@@ -26,7 +26,9 @@ set(_env BRICKRAY_NODE_MODULES=${_node_modules}/node_modules BRICKRAY_CHROMIUM=$
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
 add_test(NAME viewer.e2e
   COMMAND ${_node} ${_here}/e2e.mjs $<TARGET_FILE:brickray> 1 ${CMAKE_BINARY_DIR}/viewer-shots)
-set(_e2e viewer.e2e)
+# Time steps and variables: a NetCDF file that the test writes with ncgen (netcdf-bin).
+add_test(NAME viewer.steps COMMAND ${_node} ${_here}/steps.mjs $<TARGET_FILE:brickray> ${CMAKE_BINARY_DIR}/viewer-shots)
+set(_e2e viewer.e2e viewer.steps)
 if(BRICKRAY_MPI)
   add_test(NAME mpi.viewer_e2e_np3
     COMMAND ${_node} ${_here}/e2e.mjs $<TARGET_FILE:brickray> 3 ${CMAKE_BINARY_DIR}/viewer-shots)

@@ -36,6 +36,7 @@ const api = (window.brickray = {
   // {t, header} is appended to it (t: performance.now() when drawn).
   resetStats: () => { stats = new FrameStats({ keep: 2000 }); api.stats = stats.snapshot(performance.now()); },
   frameLog: null,
+  lastHistogram: null,
 });
 
 // ---- state: local copy, changes sent to the engine ----
@@ -99,7 +100,9 @@ const conn = new Connection(token, {
       applyRemote(m.state);
       if (old && (old.timeStep !== state.timeStep || old.variable !== state.variable)) conn.send({ type: 'histogram', bins: 256 });
     } else if (m.type === 'histogram') {
-      editor.hist = m; editor.draw();
+      editor.hist = m;
+      api.lastHistogram = m;
+      syncUi();
     } else if (m.type === 'error') {
       toast(m.message);
       resync();
@@ -167,13 +170,15 @@ function syncUi() {
   if (typeof t.colormap === 'string') cm.value = t.colormap;
   else { const x = new Option(`loaded: ${loadedName}`, '__loaded'); x.dataset.loaded = '1'; cm.add(x); cm.value = '__loaded'; }
   try { editor.cmap = mapObject(t.colormap); } catch { editor.cmap = null; }
-  editor.range = t.range ?? info.range;
+  // The data range of the current variable and step: the histogram's (hello's info is the first's).
+  const data = api.lastHistogram ? [api.lastHistogram.lo, api.lastHistogram.hi] : info.range;
+  editor.range = t.range ?? data;
   if (editing !== 'transfer') { try { editor.set(parseSpec(t.opacity)); } catch { /* the engine refuses it */ } }
   editor.draw();
   const focused = document.activeElement;
   const put = (id, v) => { if ($(id) !== focused) $(id).value = v; };
   // The data range shown to 6 digits (the state keeps null: the exact data range); a set range as is.
-  const shown = t.range ?? info.range.map((x) => Number(x.toPrecision(6)));
+  const shown = t.range ?? data.map((x) => Number(x.toPrecision(6)));
   put('rlo', String(shown[0]));
   put('rhi', String(shown[1]));
   $('spec').textContent = t.opacity.trim() === '' ? `default (${DEFAULT_SPEC})` : t.opacity;
