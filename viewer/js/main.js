@@ -177,10 +177,11 @@ function syncUi() {
   editor.draw();
   const focused = document.activeElement;
   const put = (id, v) => { if ($(id) !== focused) $(id).value = v; };
-  // The data range shown to 6 digits (the state keeps null: the exact data range); a set range as is.
-  const shown = t.range ?? data.map((x) => Number(x.toPrecision(6)));
-  put('rlo', String(shown[0]));
-  put('rhi', String(shown[1]));
+  // The data range shown short (the state keeps null: the exact data range); a set range as is.
+  const short = (x) => (x !== 0 && Math.abs(x) < 1e-3 ? x.toExponential(3) : String(Number(x.toPrecision(6))));
+  const shown = t.range ? t.range.map(String) : data.map(short);
+  put('rlo', shown[0]);
+  put('rhi', shown[1]);
   $('spec').textContent = t.opacity.trim() === '' ? `default (${DEFAULT_SPEC})` : t.opacity;
   put('rate', String(o.samplingRate));
   $('rateval').textContent = String(o.samplingRate);
