@@ -21,7 +21,7 @@ const canvas = $('picture'), ctx = canvas.getContext('2d');
 let info = null, state = null, clientId = null, seq = 0;
 let pending = null, pendingSince = 0, pendingInteractive = false, flushScheduled = false;
 let editing = null;          // the top-level key the user is dragging ('view' | 'transfer'), null at rest
-let awaitingReset = false;
+let awaitingReset = false, bytesIn = 0;  // bytesIn: image bytes received since the page loaded
 let lastHeader = null, decoding = 0, drawnFrame = 0, arrived = 0;
 
 const api = (window.brickray = {
@@ -122,6 +122,7 @@ const conn = new Connection(token, {
       ctx.drawImage(bmp, 0, 0, W, H);
       bmp.close();
       lastHeader = header;
+      bytesIn += header.stats?.bytes ?? 0;
       const t = performance.now();
       stats.frameShown(header.seq ?? 0, t);
       api.frameLog?.push({ t, header });
@@ -288,7 +289,7 @@ function showStats() {
   const ms = (x) => (x === undefined ? '–' : (x * 1000).toFixed(1));
   const lines = [`${s.fps.toFixed(1)} fps   latency ${s.latencyMs.median ?? '–'} / ${s.latencyMs.p95 ?? '–'} ms (median / p95)`];
   if (h) {
-    lines.push(`${h.still ? 'still' : 'interactive'} ${h.width}×${h.height} ${h.format}   ${(st.bytes / 1024).toFixed(1)} KiB`);
+    lines.push(`${h.still ? 'still' : 'interactive'} ${h.width}×${h.height} ${h.format}   ${(st.bytes / 1024).toFixed(1)} KiB (${(bytesIn / 2 ** 20).toFixed(1)} MiB in all)`);
     lines.push(`render ${ms(st.render_s)}  composite ${ms(st.composite_s)}  wait ${ms(st.wait_s)} ms`);
     lines.push(`encode ${ms(st.encode_s)}  frame ${ms(st.frame_s)} ms`);
     lines.push(`${st.ranks ?? '?'} ranks × ${st.threads ?? '?'} threads   ${st.rss_bytes ? (st.rss_bytes / 2 ** 20).toFixed(0) + ' MiB' : ''}`);
