@@ -27,6 +27,22 @@ async function nextStill(page) {
   const n = await L.framesShown(page);
   return L.waitStill(page, n + 1);
 }
+// Polls until the displayed picture differs from `digest` (an older state's still may arrive
+// first), up to 60 s; true when it did.
+async function pictureChanges(page, digest) {
+  for (let i = 0; i < 120; ++i) { if ((await L.picture(page)).digest !== digest) return true; await sleep(500); }
+  return false;
+}
+// Waits for the engine to go quiet (a still on screen and no frame for 1.5 s) and returns the
+// picture: the still of the latest state, not of one before it.
+async function settled(page) {
+  for (let i = 0; i < 60; ++i) {
+    const n = await L.framesShown(page);
+    await sleep(1500);
+    if ((await L.framesShown(page)) === n && (await page.evaluate(() => window.brickray.lastFrame.still))) return L.picture(page);
+  }
+  throw new Error('the engine never went quiet');
+}
 async function downloadDir(page) {
   const dir = L.join(L.tmp, `downloads-${Date.now()}`);
   mkdirSync(dir);
@@ -68,7 +84,7 @@ await L.main(async () => {
   pic = await L.picture(a);
   st = await L.getJson(engine, '/state.json');
   await shot(a, 'dragged');
-  L.check('a drag changes the picture', pic.digest !== before);
+  L.check('a drag changes the picture', await pictureChanges(a, before));
   L.check('a drag changes /state.json\'s viewNormal', JSON.stringify(st.view.viewNormal) !== JSON.stringify(normal0), JSON.stringify(st.view.viewNormal));
   const pageView = await a.evaluate(() => window.brickray.state.view);
   L.check('/state.json\'s view is the page\'s', JSON.stringify(pageView) === JSON.stringify(st.view), `${JSON.stringify(pageView)} vs ${JSON.stringify(st.view)}`);
@@ -85,7 +101,10 @@ await L.main(async () => {
   await nextStill(a);
   let reset = await L.getJson(engine, '/state.json');
   L.check('R resets /state.json\'s view to the starting view', JSON.stringify(reset.view.viewNormal) === JSON.stringify(normal0), JSON.stringify(reset.view.viewNormal));
-  L.check('…and the page shows the starting picture again', (await L.picture(a)).digest === before);
+  // A still of the dragged view may still be on its way when R is pressed: wait for the reset's.
+  let again = false;
+  for (let i = 0; i < 60 && !again; ++i) { again = (await L.picture(a)).digest === before; if (!again) await sleep(500); }
+  L.check('…and the page shows the starting picture again (within 30 s)', again);
   await a.click('#axes [data-axis="-x"]');
   await nextStill(a);
   reset = await L.getJson(engine, '/state.json');
@@ -93,7 +112,7 @@ await L.main(async () => {
   await a.keyboard.press('o');
   await nextStill(a);
   L.check('O switches to orthographic', (await L.getJson(engine, '/state.json')).view.perspective === false);
-  pic = await L.picture(a);
+  pic = await settled(a);
 
   // 3. Transfer-function edits change it: a point added by double-click, a Gaussian by shift+click,
   //    another colour map.
@@ -104,18 +123,18 @@ await L.main(async () => {
   st = await L.getJson(engine, '/state.json');
   pic = await L.picture(a);
   L.check('a double-click in the editor adds an opacity point to the state', parseSpec(st.transfer.opacity).points.length === parseSpec(spec0).points.length + 1, `${JSON.stringify(spec0)} -> ${st.transfer.opacity}`);
-  L.check('the added point changes the picture', pic.digest !== digest1);
+  L.check('the added point changes the picture', await pictureChanges(a, digest1));
   await a.keyboard.down('Shift');
   await a.mouse.click(tf.x + tf.width * 0.3, tf.y + tf.height * 0.4);
   await a.keyboard.up('Shift');
   await nextStill(a);
   st = await L.getJson(engine, '/state.json');
   L.check('shift+click adds a Gaussian term', /\+gauss:0\.\d+,/.test(st.transfer.opacity), st.transfer.opacity);
-  const digest2 = (await L.picture(a)).digest;
+  const digest2 = (await settled(a)).digest;
   await a.select('#colormap', 'viridis');
   await nextStill(a);
   st = await L.getJson(engine, '/state.json');
-  L.check('choosing viridis changes the state and the picture', st.transfer.colormap === 'viridis' && (await L.picture(a)).digest !== digest2);
+  L.check('choosing viridis changes the state and the picture', st.transfer.colormap === 'viridis' && await pictureChanges(a, digest2));
   // Drag the Gaussian's peak: interactive TF frames, the state follows.
   const g0 = st.transfer.opacity;
   await L.drag(a, [tf.x + tf.width * 0.3, tf.y + tf.height * 0.4], [tf.x + tf.width * 0.45, tf.y + tf.height * 0.3], 8);

@@ -47,7 +47,9 @@ await L.main(async () => {
   let st = await L.getJson(engine, '/state.json');
   L.check('the slider sets /state.json\'s timeStep to 2', st.timeStep === 2, String(st.timeStep));
   const p2 = await L.picture(page);
-  L.check('step 2 shows another picture', p2.digest !== pic.digest);
+  let changed = p2.digest !== pic.digest;
+  for (let i = 0; i < 60 && !changed; ++i) { await new Promise((r) => setTimeout(r, 500)); changed = (await L.picture(page)).digest !== pic.digest; }
+  L.check('step 2 shows another picture', changed);
   const label = await page.$eval('#timeval', (el) => el.textContent);
   L.check(`the read time is shown beside the step ("${label}")`, /^2 · read \d+\.\d\d s$/.test(label), label);
   await page.waitForFunction((h) => window.brickray.lastHistogram && window.brickray.lastHistogram !== h, { timeout: 30000 }, hist0);

@@ -145,6 +145,7 @@ window.addEventListener('resize', () => { clearTimeout(resizeTimer); resizeTimer
 // ---- the picture's mouse controls, the editor ----
 const controls = attachControls(canvas, () => state.view, (view, interactive) => change({ view }, interactive));
 const editor = new TransferEditor($('tf'), (model, interactive) => change({ transfer: { ...state.transfer, opacity: toSpec(model) } }, interactive));
+editor.onDraw = (text) => { $('tfsel').textContent = text; };
 
 // ---- the panel ----
 function buildUi() {

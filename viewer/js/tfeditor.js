@@ -166,6 +166,14 @@ export class TransferEditor {
       g.lineWidth = 1;
       g.stroke();
     }
+    this.onDraw?.(this.selection());
+  }
+  // The selected handle's numbers, in the SPEC's terms (u and opacity, or X, H, W, xBias, yBias).
+  selection() {
+    if (!this.sel) return '';
+    if (this.sel.kind === 'point') { const p = this.model.points[this.sel.i]; return p ? `point u ${p[0]}, opacity ${p[1]}` : ''; }
+    const g = this.model.gaussians[this.sel.i];
+    return g ? `Gaussian X ${g.x}, H ${g.h}, W ${g.w}, xBias ${g.xb}, yBias ${g.yb}` : '';
   }
   drawHistogram(g) {
     const h = this.hist;
