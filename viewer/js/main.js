@@ -180,7 +180,7 @@ function syncUi() {
   const focused = document.activeElement;
   const put = (id, v) => { if ($(id) !== focused) $(id).value = v; };
   // The data range shown short (the state keeps null: the exact data range); a set range as is.
-  const short = (x) => (x !== 0 && Math.abs(x) < 1e-3 ? x.toExponential(3) : String(Number(x.toPrecision(6))));
+  const short = (x) => (x !== 0 && Math.abs(x) < 1e-3 ? x.toExponential(2) : String(Number(x.toPrecision(6))));
   const shown = t.range ? t.range.map(String) : data.map(short);
   put('rlo', shown[0]);
   put('rhi', shown[1]);
