@@ -95,6 +95,17 @@ await L.main(async () => {
   const stats = await a.evaluate(() => window.brickray.stats);
   L.check('window.brickray.stats counts frames and the input-to-picture latency', stats.framesShown >= 2 && stats.latencyMs.median > 0 && stats.latencyMs.p95 >= stats.latencyMs.median, JSON.stringify(stats));
 
+  // The wheel zooms (imageZoom), a right-button drag pans (imagePan).
+  await a.mouse.move(700, 360);
+  await a.mouse.wheel({ deltaY: -300 });
+  await nextStill(a);
+  st = await L.getJson(engine, '/state.json');
+  L.check('the wheel zooms in: imageZoom > 1', st.view.imageZoom > 1.2, String(st.view.imageZoom));
+  await L.drag(a, [700, 360], [800, 300], 6, 'right');
+  await nextStill(a);
+  st = await L.getJson(engine, '/state.json');
+  L.check('a right drag pans: imagePan right and up', st.view.imagePan[0] > 0 && st.view.imagePan[1] > 0, JSON.stringify(st.view.imagePan));
+
   // Reset (the R key) brings back the view the engine started with; an axis view button its axis.
   await a.focus('#picture');
   await a.keyboard.press('r');
