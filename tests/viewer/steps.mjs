@@ -2,7 +2,7 @@
 // and three time steps (written with ncgen), a real `brickray serve`, headless Chromium. The
 // controls appear only where the input has several; a step or a variable changes /state.json,
 // the picture and the histogram, and the read time is shown; the saved command (with --var and
-// --time) reproduces the still (compare --tolerance 1).
+// --time, and the engine's --opacity-unit) reproduces the still (compare --tolerance 1).
 // Usage: node --experimental-detect-module steps.mjs BRICKRAY [SHOTS_DIR]
 import * as L from './lib.mjs';
 import { resolve } from 'node:path';
@@ -30,7 +30,8 @@ await L.main(async () => {
   L.writeFileSync(cdlFile, cdl());
   const g = L.spawnSync('ncgen', ['-o', nc, cdlFile], { encoding: 'utf8' });
   if (g.status !== 0) throw new Error(`ncgen: ${g.stderr}`);
-  const engine = await L.startEngine(br, nc, ['--opacity', 'ramp:0.1,1,0.3']);
+  // --opacity-unit is a start option the state does not carry: the command must repeat it.
+  const engine = await L.startEngine(br, nc, ['--opacity', 'ramp:0.1,1,0.3', '--opacity-unit', '0.5']);
   const browser = await L.launch();
   const page = await L.openViewer(browser, engine);
   await L.waitStill(page, 1, 90, 1280);
@@ -72,7 +73,7 @@ await L.main(async () => {
   // The still of this state is the CLI's render with --var pressure --time 1.
   const info = await page.evaluate(() => window.brickray.info);
   const cmd = renderCommand(info, st);
-  L.check('the command carries --var pressure --time 1', / --var pressure --time 1 /.test(cmd), cmd);
+  L.check('the command carries --var pressure --time 1 and the engine\'s --opacity-unit 0.5', / --var pressure --time 1 /.test(cmd) && / --opacity-unit 0\.5 /.test(cmd), cmd);
   L.writeFileSync(L.join(L.tmp, 'brickray-view.json'), await page.evaluate(() => window.brickray.viewJson()));
   const run = L.spawnSync('sh', ['-c', cmd.replace(/^brickray /, `'${br}' `)], { cwd: L.tmp, encoding: 'utf8' });
   L.check('the command runs', run.status === 0, run.stderr);

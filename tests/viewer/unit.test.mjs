@@ -123,6 +123,8 @@ test('the render command spells every state setting as the CLI takes it', () => 
   assert.match(mpi, /^mpirun -np 3 brickray render 'my data'\\''s\.raw' --var b --time 2 /);
   assert.match(mpi, /--colormap brickray-transfer\.json /);
   assert.doesNotMatch(mpi, /--range/);
+  const fixed = renderCommand({ ...info, fixedArgs: ['--jitter', '--opacity-unit', '0.5'] }, state);
+  assert.match(fixed, /^brickray render builtin:marschner-lobb:64 --jitter --opacity-unit 0\.5 --size /);
 });
 
 test('latency counts from the input to the first frame that shows it; fps over the last second', () => {

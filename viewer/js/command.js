@@ -12,6 +12,8 @@ export function renderCommand(info, state, files = {}) {
   const a = [];
   if (info.ranks > 1) a.push('mpirun', '-np', String(info.ranks));
   a.push('brickray', 'render', q(info.input));
+  // The engine's start options that shape the picture but are not in the state (--jitter, …).
+  for (const x of info.fixedArgs ?? []) a.push(q(x));
   if (info.variables && info.variables.length > 1 && state.variable) a.push('--var', q(state.variable));
   if (info.timeSteps > 1) a.push('--time', String(state.timeStep ?? 0));
   a.push('--size', `${state.size[0]}x${state.size[1]}`, '--view', q(viewFile));
