@@ -276,6 +276,7 @@ void Hub::histogramDone(const HubJob& job, const Json& histogram) {
   std::vector<HistogramWaiter> done;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (histograms_.size() >= 16) histograms_.clear();  // bounded: a few bin counts in use
     histograms_[histogramKey(job.state, job.bins)] = text;
     for (auto it = histogramWaiters_.begin(); it != histogramWaiters_.end();)
       if (it->bins == job.bins) {

@@ -1,5 +1,6 @@
 """Shared client side of the brickray serve tests: start the engine, raw HTTP over a socket, and a
 hand-made WebSocket client (RFC 6455 handshake and frames), Python's standard library only."""
+import atexit
 import base64
 import hashlib
 import json
@@ -32,6 +33,21 @@ def finish():
     sys.exit(1 if FAILS else 0)
 
 
+RUNNING = []
+
+
+def _kill_all(*_):
+    for e in list(RUNNING):
+        e.kill()
+    if _:
+        sys.exit(1)
+
+
+# An engine never outlives its test, even when CTest's timeout ends the test with SIGTERM.
+atexit.register(_kill_all)
+signal.signal(signal.SIGTERM, _kill_all)
+
+
 class Engine:
     """brickray serve ARGS (under mpirun -np P when ranks > 1), its URL parsed from stdout."""
 
@@ -41,6 +57,7 @@ class Engine:
             cmd = MPIRUN + [str(ranks)] + cmd
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      env=env, start_new_session=True)
+        RUNNING.append(self)
         self.cmd = cmd
         deadline = time.time() + timeout
         line = b''
