@@ -13,7 +13,7 @@ add_test(NAME data.prepare
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/data/prepare.py ${BRICKRAY_DATA_DIR})
 set_tests_properties(data.prepare PROPERTIES FIXTURES_SETUP brickray_data TIMEOUT 120)
 
-foreach(stage core read render composite deliver app)
+foreach(stage core read render composite deliver serve app)
   file(GLOB _t CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   if(_t)
     add_executable(test_${stage} ${_t})

@@ -50,32 +50,9 @@ std::vector<double> ownedValueCounts(const Scene& scene, int bins, double lo, do
       std::vector<double>(static_cast<size_t>(bins)));
   for (const Brick& b : scene.bricks) {
     const Box3i own = ownedValues(scene.info, b.owned);
-    switch (scene.info.type) {
-      case ScalarType::UInt8:
-        countBrick<uint8_t>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-      case ScalarType::Int8:
-        countBrick<int8_t>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-      case ScalarType::UInt16:
-        countBrick<uint16_t>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-      case ScalarType::Int16:
-        countBrick<int16_t>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-      case ScalarType::UInt32:
-        countBrick<uint32_t>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-      case ScalarType::Int32:
-        countBrick<int32_t>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-      case ScalarType::Float32:
-        countBrick<float>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-      case ScalarType::Float64:
-        countBrick<double>(b, scene.info, own, bins, lo, hi, counts);
-        break;
-    }
+    visitScalarType(scene.info.type, [&](auto v) {
+      countBrick<decltype(v)>(b, scene.info, own, bins, lo, hi, counts);
+    });
   }
   std::vector<double> total(static_cast<size_t>(bins));
   for (const auto& c : counts)

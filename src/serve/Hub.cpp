@@ -15,8 +15,19 @@ std::string errorText(const std::string& message) {
 }
 
 std::string histogramKey(const Json& state, int bins) {
-  return std::to_string(state["timeStep"].get<int>()) + "/" + state["variable"].dump() + "/" +
-         std::to_string(bins);
+  std::string k = std::to_string(state["timeStep"].get<int>());  // appended: GCC 12's -Wrestrict
+  k += '/';
+  k += state["variable"].dump();
+  k += '/';
+  k += std::to_string(bins);
+  return k;
+}
+
+std::string binsRefusal(int maxBins) {
+  std::string m = "The histogram's \"bins\" must be an integer in 1 ... ";
+  m += std::to_string(maxBins);
+  m += '.';
+  return m;
 }
 
 std::shared_ptr<const std::string> shared(std::string s) {
@@ -83,8 +94,8 @@ void Hub::onOpened(int client) {
     header = frameHeader(cachedMeta_, 0);
   }
   lock.unlock();
-  server_->sendText(client, hello);
-  if (still) server_->sendFrame({{{client, header}}, still});
+  if (server_) server_->sendText(client, hello);
+  if (still && server_) server_->sendFrame({{{client, header}}, still});
 }
 
 void Hub::onClosed(int client) {
@@ -102,7 +113,7 @@ void Hub::changeState(std::unique_lock<std::mutex>& lock, Json merged, int clien
   const std::string msg = Json{{"type", "state"}, {"state", state_}, {"by", client}}.dump();
   wake_.notify_all();
   lock.unlock();
-  server_->sendText(-1, msg, true);
+  if (server_) server_->sendText(-1, msg, true);
 }
 
 void Hub::onMessage(int client, const std::string& text) {
@@ -142,16 +153,14 @@ void Hub::onMessage(int client, const std::string& text) {
     const Json& bins = m.contains("bins") ? m["bins"] : Json(256);
     if (!bins.is_number_integer() || bins.get<int64_t>() < 1 ||
         bins.get<int64_t>() > limits_.maxBins)
-      return lock.unlock(),
-             sendError(client, "The histogram's \"bins\" must be an integer in 1 ... " +
-                                   std::to_string(limits_.maxBins) + ".");
+      return lock.unlock(), sendError(client, binsRefusal(limits_.maxBins));
     lock.unlock();
     histogramRequest(client, int(bins.get<int64_t>()), nullptr);
   } else if (type == "still") {
     if (stillCurrentOrAsk()) {
       const FrameMessage f{{{client, frameHeader(cachedMeta_, seqs_[client])}}, cachedStill_};
       lock.unlock();
-      server_->sendFrame(f);
+      if (server_) server_->sendFrame(f);
     }
   } else {
     lock.unlock();
@@ -168,7 +177,7 @@ void Hub::histogramRequest(int client, int bins, HttpReply reply) {
     lock.unlock();
     if (reply)
       reply({200, "application/json", h});
-    else
+    else if (server_)
       server_->sendText(client, *h);
     return;
   }
@@ -189,8 +198,7 @@ void Hub::onApi(const std::string& path, const std::string& query, HttpReply rep
       const long v = std::strtol(b->c_str(), &end, 10);
       if (b->empty() || *end || v < 1 || v > limits_.maxBins)
         return reply({400, "text/plain; charset=utf-8",
-                      shared("brickray: bins must be an integer in 1 ... " +
-                             std::to_string(limits_.maxBins) + ".\n")});
+                      shared("brickray: " + binsRefusal(limits_.maxBins) + "\n")});
       bins = int(v);
     }
     return histogramRequest(-1, bins, std::move(reply));
@@ -264,7 +272,7 @@ void Hub::frameDone(const HubJob& job, const FrameResult& r) {
       }
   }
   lock.unlock();
-  server_->sendFrame(std::move(f));
+  if (server_) server_->sendFrame(std::move(f));
   if (!replies.empty()) {
     auto png = shared(std::string(r.bytes->begin(), r.bytes->end()));
     for (auto& reply : replies) reply({200, "image/png", png});
@@ -289,7 +297,7 @@ void Hub::histogramDone(const HubJob& job, const Json& histogram) {
   for (auto& w : done)
     if (w.reply)
       w.reply({200, "application/json", text});
-    else
+    else if (server_)
       server_->sendText(w.client, *text);
 }
 
@@ -323,7 +331,7 @@ void Hub::setInfo(Json info) {
     info_ = std::move(info);
     msg = Json{{"type", "info"}, {"info", info_}}.dump();
   }
-  server_->sendText(-1, msg);
+  if (server_) server_->sendText(-1, msg);
 }
 
 void Hub::revertInput(int timeStep, const std::string& variable) {

@@ -1,0 +1,107 @@
+// The coalescing policy, driven through the server's handlers without sockets: at most one
+// frame in flight plus the latest state, a still when input stops or was final, histograms first,
+// Quit on the stop flag; bad messages leave the shared state alone.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "composite/Compositor.h"
+#include "serve/Hub.h"
+
+namespace br {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct HubTest : ::testing::Test {
+  HubTest() : hub(stateJson(FrameState{}), Json::object(), rules(), View3D{}, ServeLimits{}, 40ms) {
+    h = hub.handlers();
+  }
+  static StateRules rules() {
+    StateRules r;
+    r.variable = "";
+    r.compositors = compositorNames();
+    return r;
+  }
+  void send(int client, const std::string& text) { h.message(client, text); }
+  HubJob next() { return hub.next(stop); }
+  void done(const HubJob& j) {
+    FrameResult r;
+    r.still = j.kind == HubJob::Kind::Still;
+    r.bytes = std::make_shared<const std::vector<unsigned char>>(3, 1);
+    hub.frameDone(j, r);
+  }
+  Hub hub;
+  ServerHandlers h;
+  std::atomic<bool> stop{false};
+};
+
+TEST_F(HubTest, FirstAStillThenInteractiveFramesOfTheLatestStateThenAStill) {
+  HubJob j = next();
+  ASSERT_EQ(j.kind, HubJob::Kind::Still);  // the start's still
+  done(j);
+  h.opened(1);
+  for (int i = 1; i <= 5; ++i)
+    send(1, R"({"type":"state","state":{"view":{"imageZoom":)" + std::to_string(1 + i) +
+                R"(}},"interactive":true,"seq":)" + std::to_string(i) + "}");
+  j = next();
+  ASSERT_EQ(j.kind, HubJob::Kind::Frame);  // one frame of the latest state, not five
+  EXPECT_EQ(j.state["view"]["imageZoom"], 6);
+  EXPECT_EQ(j.seqs[1], 5);
+  done(j);
+  const auto t0 = std::chrono::steady_clock::now();
+  j = next();  // nothing new: the still comes once input has stopped for 40 ms
+  EXPECT_EQ(j.kind, HubJob::Kind::Still);
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 30ms);
+  EXPECT_EQ(j.seqs[1], 5);
+  done(j);
+  // A final (non-interactive) input: the still at once.
+  send(1, R"({"type":"state","state":{"size":[30,20]},"interactive":false,"seq":6})");
+  j = next();
+  EXPECT_EQ(j.kind, HubJob::Kind::Still);
+  EXPECT_EQ(j.state["size"][0], 30);
+}
+
+TEST_F(HubTest, HistogramsGoFirstAndTheStopFlagQuits) {
+  done(next());
+  h.opened(2);
+  send(2, R"({"type":"state","state":{"view":{"imageZoom":3}},"interactive":true,"seq":1})");
+  send(2, R"({"type":"histogram","bins":32})");
+  HubJob j = next();
+  EXPECT_EQ(j.kind, HubJob::Kind::Histogram);
+  EXPECT_EQ(j.bins, 32);
+  hub.histogramDone(j, Json{{"type", "histogram"}});
+  EXPECT_EQ(next().kind, HubJob::Kind::Frame);
+  stop = true;
+  EXPECT_EQ(next().kind, HubJob::Kind::Quit);
+}
+
+TEST_F(HubTest, RefusedMessagesLeaveTheStateAlone) {
+  done(next());
+  h.opened(1);
+  const Json before = hub.state();
+  for (const char* m : {"nonsense", R"({"type":"state","state":{"size":[0,0]}})",
+                        R"({"type":"state","state":{"view":{"imageZoom":2}},"seq":"x"})",
+                        R"({"type":"state","state":{"view":{"imageZoom":2}},"interactive":3})",
+                        R"({"type":"nope"})"})
+    send(1, m);
+  EXPECT_EQ(hub.state(), before);
+  send(1, R"({"type":"resetView"})");
+  EXPECT_EQ(hub.state()["view"], before["view"]);  // already the default view
+}
+
+TEST_F(HubTest, StillRequestsAreAnsweredFromTheCacheOrTheNextStill) {
+  HubJob j = next();
+  std::vector<int> statuses;
+  h.api("still.png", "", [&](HttpAnswer a) { statuses.push_back(a.status); });  // while rendering
+  EXPECT_TRUE(statuses.empty());
+  done(j);
+  EXPECT_EQ(statuses, std::vector<int>{200});
+  h.api("still.png", "", [&](HttpAnswer a) { statuses.push_back(a.status); });  // cached
+  EXPECT_EQ(statuses.size(), 2u);
+  h.api("histogram.json", "bins=0", [&](HttpAnswer a) { statuses.push_back(a.status); });
+  EXPECT_EQ(statuses.back(), 400);
+}
+
+}  // namespace
+}  // namespace br
