@@ -22,6 +22,32 @@ os.symlink(os.path.join(tmp, 'secret.txt'), os.path.join(viewer, 'out.txt'))
 os.symlink(tmp, os.path.join(viewer, 'up'))
 os.symlink('index.html', os.path.join(viewer, 'in.html'))  # a link that stays inside is fine
 
+# --- refusals at start: one line on stderr, exit 2
+import subprocess  # noqa: E402
+for args, why in [(['--out', 'a.png'], 'out'), (['--bind', 'nonsense'], 'bind'),
+                  (['--port', '70000'], 'port'), (['--size', '9000x10'], 'size'),
+                  (['--viewer', os.path.join(tmp, 'nope')], 'viewer')]:
+    r = subprocess.run([exe, 'serve', 'builtin:marschner-lobb:8'] + args, capture_output=True,
+                       text=True, timeout=60)
+    check('serve %s: refused in one line, exit 2' % ' '.join(args),
+          r.returncode == 2 and r.stderr.count('\n') == 1 and why in r.stderr, (r.returncode, r.stderr))
+# Any other bind than loopback warns, and the URL line names this host.
+w = Engine(exe, ['builtin:marschner-lobb:8', '--bind', '0.0.0.0'])
+rc, _ = w.stop()
+err = w.proc.stderr.read().decode()
+check('--bind 0.0.0.0 warns in one line and the URL names the host',
+      rc == 0 and 'warning' in err and err.count('\n') == 1 and w.host == socket.gethostname(),
+      (rc, err, w.line))
+w.kill()
+busy = socket.socket()
+busy.bind(('127.0.0.1', 0))
+busy.listen()
+r = subprocess.run([exe, 'serve', 'builtin:marschner-lobb:8', '--port', str(busy.getsockname()[1])],
+                   capture_output=True, text=True, timeout=60)
+check('a port in use: refused in one line, exit 2',
+      r.returncode == 2 and 'cannot listen' in r.stderr and r.stderr.count('\n') == 1, r.stderr)
+busy.close()
+
 e = Engine(exe, ['builtin:marschner-lobb:32', '--size', '64x48', '--viewer', viewer])
 T = e.token
 try:

@@ -95,6 +95,7 @@ try:
         ('options and size', {'options': {'samplingRate': 2.5, 'shade': True, 'ert': 0.95,
                                           'background': [0.2, 0.1, 0.3]}, 'size': [131, 97]}),
     ]
+    previous = open(served, 'rb').read()
     for i, (name, partial) in enumerate(changes):
         ws.send_json({'type': 'state', 'state': partial, 'interactive': False, 'seq': i + 1})
         got = ws.recv_json('state')
@@ -105,6 +106,11 @@ try:
         same_ok, why = same(served, os.path.join(tmp, 'cli%d.png' % (i + 2)))
         check('%s: after %s the still equals render of the saved state' % (label, name),
               ok and done and same_ok and got['state'] == state, (why, err))
+        # ... and is another picture than before the change (so the comparison could fail).
+        now = open(served, 'rb').read()
+        differ, _ = same(served, os.path.join(tmp, 'served%d.png' % (i + 1)))
+        check('%s: %s changed the picture' % (label, name), now != previous and not differ)
+        previous = now
     ws.close()
 finally:
     rc, took = e.stop()
