@@ -164,6 +164,16 @@ await L.main(async () => {
   await a.evaluate(() => window.brickray.change({ options: { shade: true, samplingRate: 1.5, background: [0.1, 0.1, 0.15] }, transfer: { ...window.brickray.state.transfer, range: [0.05, 0.95] } }));
   await nextStill(a);
 
+  // A state the engine refuses: its one-sentence error is shown, the page takes the engine's
+  // state back, and the engine goes on.
+  const rate = (await L.getJson(engine, '/state.json')).options.samplingRate;
+  await a.evaluate(() => window.brickray.change({ options: { samplingRate: -1 } }));
+  await a.waitForFunction(() => document.getElementById('toast').classList.contains('show'), { timeout: 30000 });
+  const toastText = await a.$eval('#toast', (el) => el.textContent);
+  L.check(`a refused state shows the engine's error ("${toastText}")`, /samplingRate/.test(toastText), toastText);
+  await a.waitForFunction((r) => window.brickray.state.options.samplingRate === r, { timeout: 30000 }, rate);
+  L.check('…and the page is back on the engine\'s state', (await L.getJson(engine, '/state.json')).options.samplingRate === rate);
+
   // 4. The saves (browser downloads) reproduce /still.png with brickray render.
   const dl = await downloadDir(a);
   await a.click('#savepng');
