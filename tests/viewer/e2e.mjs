@@ -164,6 +164,14 @@ await L.main(async () => {
   await a.evaluate(() => window.brickray.change({ options: { shade: true, samplingRate: 1.5, background: [0.1, 0.1, 0.15] }, transfer: { ...window.brickray.state.transfer, range: [0.05, 0.95] } }));
   await nextStill(a);
 
+  // The help dialog lists the shortcuts; Escape closes it.
+  await a.focus('#picture');
+  await a.keyboard.press('?');
+  const help = await a.$eval('#help', (d) => ({ open: d.open, rows: d.querySelectorAll('tr').length }));
+  await a.keyboard.press('Escape');
+  const closed = await a.$eval('#help', (d) => !d.open);
+  L.check(`? opens the shortcut help (${help.rows} rows) and Escape closes it`, help.open && help.rows >= 15 && closed);
+
   // A state the engine refuses: its one-sentence error is shown, the page takes the engine's
   // state back, and the engine goes on.
   const rate = (await L.getJson(engine, '/state.json')).options.samplingRate;
@@ -177,7 +185,10 @@ await L.main(async () => {
   // 4. The saves (browser downloads) reproduce /still.png with brickray render.
   const dl = await downloadDir(a);
   await a.click('#savepng');
-  await a.click('#saveview');
+  await a.focus('#picture');
+  await a.keyboard.down('Shift');
+  await a.keyboard.press('V');  // the view through its shortcut, the rest through their buttons
+  await a.keyboard.up('Shift');
   await a.click('#savetf');
   await a.click('#savecmd');
   await a.click('#cmdsave');
