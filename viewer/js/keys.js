@@ -11,7 +11,7 @@ export function attachKeys(actions) {
   };
   window.addEventListener('keydown', (e) => {
     const t = e.target;
-    if (t instanceof HTMLInputElement && t.type !== 'checkbox' && t.type !== 'range') return;
+    if (t instanceof HTMLInputElement && t.type !== 'checkbox') return;  // fields and sliders keep their keys
     if (t instanceof HTMLTextAreaElement || t instanceof HTMLSelectElement || e.ctrlKey || e.metaKey || e.altKey) return;
     if (document.querySelector('dialog[open]')) return;
     const a = table[e.key];
