@@ -196,7 +196,7 @@ function syncUi() {
   put('time', String(state.timeStep ?? 0));
   $('timeval').textContent = `${state.timeStep ?? 0}` + (lastHeader?.stats?.read_s !== undefined ? ` · read ${lastHeader.stats.read_s.toFixed(2)} s` : '');
 }
-let loadedName = 'file';
+let loadedName = 'ParaView map';  // another tab's loaded map: the state carries no name
 const opt = (partial) => change({ options: partial }, false);
 $('perspective').onchange = (e) => change({ view: { ...state.view, perspective: e.target.checked } }, false);
 $('colormap').onchange = (e) => { if (e.target.value !== '__loaded') change({ transfer: { ...state.transfer, colormap: e.target.value } }, false); };
