@@ -29,10 +29,13 @@ struct Sample {
   float rgba[4];
 };
 static_assert(sizeof(Sample) == 24);
+// Sample buffers of gigabytes: in huge pages where the kernel gives them (Brick.h), since a
+// fault per 4 KiB page costs more on this machine than writing the page.
+using Samples = std::vector<Sample, LargeAllocator<Sample>>;
 
 // Appends every non-transparent sample of the brick's rays; never ends a ray early.
 struct Extractor {
-  std::vector<Sample>& out;
+  Samples& out;
   std::vector<double>& perRow;
   int width;
   uint32_t pixel = 0;
@@ -69,10 +72,10 @@ class SortMiddle final : public BaselineRenderer {
   std::vector<float> compositeStrip(const Strips& strips, int me, float tEnd);
 
   bool reverse_;
-  std::vector<Sample> extracted_;  // this rank's samples, in extraction order
-  std::vector<Sample> sorted_;     // this strip's samples from every rank, by pixel
-  std::vector<uint32_t> start_;    // sorted_[start_[i] .. start_[i+1]) are strip pixel i's
-  std::vector<Bytes> messages_;    // received, until sorted_ is filled
+  Samples extracted_;            // this rank's samples, in extraction order
+  Samples sorted_;               // this strip's samples from every rank, by pixel
+  std::vector<uint32_t> start_;  // sorted_[start_[i] .. start_[i+1]) are strip pixel i's
+  std::vector<Bytes> messages_;  // received, until sorted_ is filled
 };
 
 BaselineReport SortMiddle::render(const BaselineFrame& f, Communicator& comm, Image& image) {

@@ -6,6 +6,7 @@
 # within 3 of one process). Measured: at most 1 level (float rounding to 8 bits). The stats name
 # the renderer and its exchange and carry the stages, samples and peak memory; bench runs. And
 # the comparison catches a wrong lattice: brickray on a lattice 0.8 times as fine differs by more.
+# Also shaded, and with 3 bricks a rank zoomed so that some are off screen.
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "$1"
 fails=0 passes=0
@@ -58,6 +59,11 @@ done
 "$BR" render $vol "${common[@]}" --shade --ert 1 --out refs.png || { echo "FAIL shaded reference"; exit 1; }
 for r in sort-middle slivr; do
   run 3 s$r --renderer $r --shade --ert 1 && check "$r P=3 --shade" refs.png s$r.png 2
+done
+# Several bricks a rank, zoomed so that some bricks are off screen.
+"$BR" render $vol "${common[@]}" --zoom 2.5 --ert 1 --out refz.png || { echo "FAIL zoomed reference"; exit 1; }
+for r in sort-middle slivr; do
+  run 3 z$r --renderer $r --zoom 2.5 --ert 1 --bricks-per-rank 3 && check "$r P=3 x 3 bricks zoomed" refz.png z$r.png 2
 done
 # The comparison would catch a wrong lattice: sort-middle's picture against brickray's on a
 # lattice 0.8 times as fine must fail at the tolerance the checks above pass with.
