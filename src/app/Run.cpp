@@ -349,8 +349,10 @@ int runBench(Options& o, Communicator& comm) {
     std::printf("input            %s (%lldx%lldx%lld %s), %d brick(s) on %d rank(s)\n",
                 o.scene.input.c_str(), (long long)s.info.dims.x, (long long)s.info.dims.y,
                 (long long)s.info.dims.z, scalarName(s.info.type), r.bricks, r.ranks);
-    std::printf("image            %dx%d, %d thread(s) per rank, simd %s, compositor %s\n", o.width,
-                o.height, r.threadsPerRank, r.simd.c_str(), r.compositor.c_str());
+    std::printf(
+        "image            %dx%d, renderer %s, %d thread(s) per rank, simd %s, compositor %s\n",
+        o.width, o.height, r.renderer.c_str(), r.threadsPerRank, r.simd.c_str(),
+        r.compositor.c_str());
     std::printf("read             %.4f s\n", s.readSeconds);
     std::printf("first frame      %.4f s (set-up + frame; %.2f x the mean)\n", r.firstFrame,
                 r.firstFrame / r.meanFrame);
@@ -366,6 +368,8 @@ int runBench(Options& o, Communicator& comm) {
           "composite max %.5f s\n",
           r.renderMin, r.renderMax, r.samplesPerRankMin, r.samplesPerRankMax, r.waitMax,
           r.compositeMax);
+    }
+    if (r.ranks > 1 && ss.compositor) {  // the baselines run no cost model
       std::printf(
           "cost model       alpha %.3g s, beta %.3g B/s, %.3g s/pixel: composite "
           "predicted %.5f s\n",
