@@ -3,7 +3,9 @@
 # and slivr (P ranks x 1 thread, VisIt's layout: one rank per core), builtin:marschner-lobb:256
 # at 1024x933, `brickray bench` medians and peak RSS per rank, with the ratios the issue's
 # targets name. REPS rounds run the three in turn, so that load from other work on the machine
-# falls on all of them; each row is the median over the rounds.
+# falls on all of them; each row is the median over the rounds. Ranks are not bound to cores
+# (--bind-to none), as brickray's threads are not: Open MPI binds 2 ranks to 2 cores, where a
+# rank waits for its core while another program runs on it (P = 2 took 3x P = 4 that way).
 # Usage: bench/baselines_report.sh [BUILD_DIR] [FRAMES]   (default build/release, 4; PS="1 2 4",
 # REPS=3)
 set -euo pipefail
@@ -12,8 +14,8 @@ bd=$(readlink -f "${1:-build/release}")
 frames=${2:-4}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
-run=(mpirun --oversubscribe --allow-run-as-root -np)
+export OMPI_MCA_rmaps_base_oversubscribe=1
+run=(mpirun --oversubscribe --bind-to none --allow-run-as-root -np)
 vol=builtin:marschner-lobb:256
 echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1 /proc/loadavg)"
 for p in ${PS:-1 2 4}; do
