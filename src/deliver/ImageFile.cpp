@@ -15,6 +15,7 @@
 
 // clang-format off
 #include <png.h>
+#include <zlib.h>
 #include <jpeglib.h>
 // clang-format on
 
@@ -122,8 +123,12 @@ bool encodePng(FILE* f, std::vector<unsigned char>* memory, png_bytep* rows, int
   if (f) {
     png_init_io(png, f);
   } else {
+    // Speed over size: the Sub filter alone (no per-row filter search) and zlib's run-length
+    // strategy at level 1 encode a 1024x933 still several times faster than the defaults.
     png_set_write_fn(png, memory, pngToMemory, pngFlush);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_compression_level(png, 1);
+    png_set_compression_strategy(png, Z_RLE);
   }
   png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
