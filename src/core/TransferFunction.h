@@ -21,11 +21,11 @@ struct TransferFunction {
 // Opacity SPEC syntax is documented in docs/transfer-function.md. Throws UsageError/InputError.
 struct TransferFunctionSpec {
   std::string colormap = "cool-to-warm";
-  // A ParaView colour map's JSON text held in memory (brickray serve's state); when set it is
-  // used instead of `colormap`.
-  std::string colormapJson;
   std::string opacity;  // empty: the default ramp
   std::string range;    // "LO:HI" or empty for the data range
+  // A ParaView colour map's JSON text held in memory (brickray serve's state); when set it is
+  // used instead of `colormap`. Last, so that {colormap, opacity, range} keeps its meaning.
+  std::string colormapJson{};
 };
 TransferFunction buildTransferFunction(const TransferFunctionSpec& spec);
 std::vector<std::string> colorMapNames();
