@@ -23,6 +23,14 @@ std::string histogramKey(const Json& state, int bins) {
   return k;
 }
 
+// "brickray: MESSAGE\n", the body of an HTTP refusal.
+std::string oneLine(const std::string& message) {
+  std::string b = "brickray: ";
+  b += message;
+  b += '\n';
+  return b;
+}
+
 std::string binsRefusal(int maxBins) {
   std::string m = "The histogram's \"bins\" must be an integer in 1 ... ";
   m += std::to_string(maxBins);
@@ -164,8 +172,10 @@ void Hub::onMessage(int client, const std::string& text) {
     }
   } else {
     lock.unlock();
-    sendError(client, "The message type \"" + type +
-                          "\" is not known (known: state, resetView, histogram, still).");
+    std::string m = "The message type \"";
+    m += type;
+    m += "\" is not known (known: state, resetView, histogram, still).";
+    sendError(client, m);
   }
 }
 
@@ -197,8 +207,8 @@ void Hub::onApi(const std::string& path, const std::string& query, HttpReply rep
       char* end = nullptr;
       const long v = std::strtol(b->c_str(), &end, 10);
       if (b->empty() || *end || v < 1 || v > limits_.maxBins)
-        return reply({400, "text/plain; charset=utf-8",
-                      shared("brickray: " + binsRefusal(limits_.maxBins) + "\n")});
+        return reply(
+            {400, "text/plain; charset=utf-8", shared(oneLine(binsRefusal(limits_.maxBins)))});
       bins = int(v);
     }
     return histogramRequest(-1, bins, std::move(reply));
@@ -319,7 +329,7 @@ void Hub::failed(const HubJob& job, const std::string& message) {
       stillWaiters_.clear();
     }
   }
-  auto body = shared("brickray: " + message + "\n");
+  auto body = shared(oneLine(message));
   for (auto& r : replies) r({500, "text/plain; charset=utf-8", body});
   sendError(-1, message);
 }
