@@ -69,8 +69,12 @@ void parseTransfer(const Json& t, FrameState& f) {
     if (!namedColorMap(cm.get<std::string>())) {
       std::string names;
       for (const auto& n : colorMapNames()) names += (names.empty() ? "" : ", ") + n;
-      refuse("transfer.colormap", "\"" + cm.get<std::string>() + "\" is not a colour-map name (" +
-                                      names + ") nor a ParaView colour-map object");
+      std::string why = "\"";  // appended: GCC 12's false -Wrestrict on literal + string chains
+      why += cm.get<std::string>();
+      why += "\" is not a colour-map name (";
+      why += names;
+      why += ") nor a ParaView colour-map object";
+      refuse("transfer.colormap", why);
     }
     f.transfer.colormap = cm.get<std::string>();
   } else if (cm.is_object() || cm.is_array()) {
