@@ -23,8 +23,10 @@ p.add_argument('exe')
 p.add_argument('--ranks', type=int, default=1)
 p.add_argument('--seconds', type=float, default=10)
 p.add_argument('--rate', type=float, default=60)
-p.add_argument('serve', nargs='*', default=['builtin:marschner-lobb:256', '--size', '1024x933'])
-a = p.parse_args()
+argv = sys.argv[1:]
+cut = argv.index('--') if '--' in argv else len(argv)
+a = p.parse_args(argv[:cut])
+a.serve = argv[cut + 1:] or ['builtin:marschner-lobb:256', '--size', '1024x933']
 
 e = Engine(a.exe, a.serve, ranks=a.ranks, timeout=600)
 ws = open_ws(e)
