@@ -47,6 +47,13 @@ if(BRICKRAY_MPI)
     set_tests_properties(mpi.${_n} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" FIXTURES_REQUIRED brickray_data)
   endforeach()
+  # scripts/evaluate end to end at its tiny --smoke size: report, plots and the stats' numbers
+  # (Debian's python3, which has matplotlib).
+  add_test(NAME scripts.evaluate
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/evaluate_smoke.py
+            ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(scripts.evaluate PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
 
 # The set-up scripts (scripts/, .ci/run) on a copy with stubbed apt-get and cmake.

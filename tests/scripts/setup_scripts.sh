@@ -14,7 +14,7 @@ fail() { fails=$((fails + 1)); echo "FAIL  $1: $2"; }
 check() { if eval "$2"; then pass "$1"; else fail "$1" "${3:-$2}"; fi; }
 
 # Packages only the tests need: none may be installed by the demo.
-TEST_ONLY=(libgtest-dev libbenchmark-dev python3-numpy hdf5-tools python3-h5py netcdf-bin
+TEST_ONLY=(libgtest-dev libbenchmark-dev python3-numpy python3-matplotlib hdf5-tools python3-h5py netcdf-bin
            python3-netcdf4 teem-apps python3-vtk9 python3-paraview clang-format chromium npm mricron-data
            python3-nibabel invesalius-examples python3-griddataformats ferret-datasets)
 DATA_PKGS=(mricron-data python3-nibabel invesalius-examples python3-griddataformats ferret-datasets)
@@ -47,6 +47,12 @@ check "demo's packages (scripts/deps) hold none of: ${TEST_ONLY[*]}" '[[ -z $ext
 absent=$(for p in $demo "${DATA_PKGS[@]}" libgtest-dev; do in_list "$p" "$tests" || echo "$p"; done)
 check "scripts/deps --test installs the build packages, GoogleTest and the five data packages" \
   '[[ -z $absent ]]' "missing: $absent"
+evalpk=$("$SRC/scripts/deps" --eval --list)
+absent=$(for p in $demo python3-matplotlib; do in_list "$p" "$evalpk" || echo "$p"; done)
+check "scripts/deps --eval (scripts/evaluate) installs the build packages and matplotlib" \
+  '[[ -z $absent ]]' "missing: $absent"
+check "scripts/deps --test installs matplotlib (the scripts.evaluate test plots)" \
+  'in_list python3-matplotlib "$tests"'
 nope=$(BRICKRAY_PYTHON=/bin/false "$SRC/scripts/deps" --test --list)
 check "without an importable VTK Python, --test installs python3-vtk9" 'in_list python3-vtk9 "$nope"'
 check "scripts/deps --test installs Debian's Chromium for the viewer's browser tests" 'in_list chromium "$tests"'

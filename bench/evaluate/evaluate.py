@@ -1,0 +1,256 @@
+"""The paper's evaluation on this machine (issue 11): runs `brickray bench --stats` for every
+configuration of the plan, `brickray simulate` on the network models and the MPI ping-pong, then
+writes DIR/report.md with its PNG plots (report.py). Started by scripts/evaluate, which names the
+options; progress goes to stderr. Every number of the report comes from a file under DIR/runs.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import statistics
+import subprocess
+import sys
+import time
+
+import report
+
+COMPOSITORS = ["direct-send", "binary-swap", "radix-k", "tree", "reduce"]
+BASELINES = ["sort-middle", "slivr"]
+
+
+def plan(mode, cores):
+    """What each mode runs. quick: ML 256^3 at the paper's 1024x933, few frames; full: the
+    protocol's 36 frames and three runs of each measurement (the report takes the median run);
+    smoke (for the test): a tiny volume and image, two frames, P <= 2."""
+    big = dict(volume="builtin:marschner-lobb:256", image=(1024, 933), weak_base=1024,
+               ranks=[1, 2, 4, 8], comp_ranks=[2, 3, 4, 8],
+               sim_ranks=[2, 4, 8, 16, 28, 32, 64, 128, 256, 1024, 4096, 32768])
+    if mode == "quick":
+        return dict(big, frames=6, weak_frames=3, comp_frames=6, reps=1, pingpong=30)
+    if mode == "full":
+        return dict(big, frames=36, weak_frames=12, comp_frames=12, reps=3, pingpong=100)
+    return dict(volume="builtin:marschner-lobb:32", image=(96, 88), weak_base=64, ranks=[1, 2],
+                comp_ranks=[2], sim_ranks=[2, 28, 64], frames=2, weak_frames=2, comp_frames=2,
+                reps=1, pingpong=5)
+
+
+def configurations(p, cores):
+    """Every bench run: (group, name, renderer, ranks, threads, image, frames, extra options)."""
+    w, h = p["image"]
+    runs = []
+    # Figure 11/12/16: brickray one rank x every core against the baselines one rank a core.
+    runs.append(("renderers", "brickray", "brickray", 1, cores, (w, h), p["frames"], []))
+    for b in BASELINES:
+        runs.append(("renderers", b, b, cores, 1, (w, h), p["frames"], []))
+    # Strong scaling (figures 11, 13, 14): ranks x threads at the fixed image.
+    for P in p["ranks"]:
+        runs.append(("strong", f"{P}x1", "brickray", P, 1, (w, h), p["frames"], []))
+    if cores > 1:
+        runs.append(("strong", f"1x{cores}", "brickray", 1, cores, (w, h), p["frames"], []))
+    # The strong-scaling targets with early termination off (--ert 1), P = 2 x 1 against 1 x 1.
+    for P in (1, 2):
+        runs.append(("ert-off", f"{P}x1", "brickray", P, 1, (w, h), p["frames"], ["--ert", "1"]))
+    # Weak scaling (figure 15): 1024*sqrt(P) square.
+    for P in p["ranks"]:
+        s = round(p["weak_base"] * math.sqrt(P))
+        runs.append(("weak", f"{P}x1", "brickray", P, 1, (s, s), p["weak_frames"], []))
+    # Compositors against P (figure 10, measured; the cost model's and the simulator's targets).
+    for P in p["comp_ranks"]:
+        for c in COMPOSITORS + ["auto"]:
+            runs.append(("compositors", f"{P} {c}", "brickray", P, 1, (w, h), p["comp_frames"],
+                         ["--compositor", c]))
+    return runs
+
+
+class Progress:
+    def __init__(self, total):
+        self.total, self.done, self.t0 = total, 0, time.monotonic()
+
+    def say(self, what):
+        self.done += 1
+        m, s = divmod(int(time.monotonic() - self.t0), 60)
+        print(f"evaluate [{self.done}/{self.total} {m}m{s:02d}s] {what}", file=sys.stderr, flush=True)
+
+
+def mpirun(ranks):
+    return ["mpirun", "--oversubscribe", "--bind-to", "none", "--allow-run-as-root", "-np", str(ranks)]
+
+
+def bench(exe, p, cfg, rep, runs_dir):
+    """One `brickray bench` run; returns its manifest entry (status ok, unavailable or failed)."""
+    group, name, renderer, ranks, threads, (w, h), frames, extra = cfg
+    slug = re.sub(r"[^a-z0-9]+", "-", f"{group}-{name}".lower()).strip("-")
+    stats = os.path.join(runs_dir, f"{slug}.r{rep}.json")
+    cmd = mpirun(ranks) + [exe, "bench", p["volume"], "--size", f"{w}x{h}", "--threads", str(threads),
+                           "--frames", str(frames), "--renderer", renderer, "-q", "--force",
+                           "--stats", stats] + extra
+    entry = dict(group=group, name=name, renderer=renderer, ranks=ranks, threads=threads,
+                 image=[w, h], frames=frames, options=extra, rep=rep,
+                 stats=os.path.relpath(stats, os.path.dirname(runs_dir)),
+                 command=" ".join(["mpirun", "-np", str(ranks), "brickray"] + cmd[len(mpirun(ranks)) + 1:]))
+    r = subprocess.run(cmd, capture_output=True, text=True, env=mpi_env())
+    lines = r.stderr.strip().splitlines()
+    err = next((l for l in lines if l.startswith("brickray")), lines[-1] if lines else "")
+    if r.returncode == 2 and renderer != "brickray" and "renderer" in r.stderr:
+        entry.update(status="unavailable", error=err)  # this build has no such renderer yet
+    elif r.returncode != 0 or not os.path.exists(stats):
+        entry.update(status="failed", error=f"exit {r.returncode}: {err}")
+    else:
+        entry["status"] = "ok"
+    return entry
+
+
+def mpi_env():
+    env = dict(os.environ, OMPI_MCA_rmaps_base_oversubscribe="1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    return env
+
+
+def pingpong(build, reps, out):
+    """The plain MPI ping-pong of bench/mpi (2 ranks): one-way seconds per message size."""
+    exe = os.path.join(build, "bench", "brickray_mpi_pingpong")
+    if not os.access(exe, os.X_OK):
+        return dict(status="missing", error=f"{exe} not built (BRICKRAY_BENCH=ON)")
+    rows, outputs, rc = {}, [], 0
+    for _ in range(3):  # the least of three medians: a loaded machine deschedules whole runs
+        r = subprocess.run(mpirun(2) + [exe, str(reps)], capture_output=True, text=True, env=mpi_env())
+        rc = rc or r.returncode
+        outputs.append(r.stdout)
+        for line in r.stdout.splitlines():
+            f = line.split()
+            if len(f) == 7 and f[0].isdigit():
+                b, row = int(f[0]), dict(mpi_s=float(f[1]), comm_s=float(f[3]))
+                old = rows.get(b, row)
+                rows[b] = {k: min(old[k], row[k]) for k in row}
+    res = dict(status="ok" if rc == 0 and 8 in rows else "failed", rows=rows, output=outputs)
+    m = re.search(r"measureCosts: alpha (\S+) s, beta (\S+) B/s, gamma (\S+) s/pixel", outputs[-1])
+    if m:
+        res["measure_costs"] = dict(alpha_s=float(m[1]), bytes_per_s=float(m[2]),
+                                    s_per_pixel=float(m[3]))
+    with open(out, "w") as f:
+        json.dump(res, f, indent=1, sort_keys=True)
+    return res
+
+
+def simulate(exe, ranks, image, compositor, active, network):
+    cmd = [exe, "simulate", "--ranks", str(ranks), "--image", image, "--compositor", compositor,
+           "--active", f"{active:.6g}", "--network", network, "--json"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)}: {r.stderr.strip()}")
+    return json.loads(r.stdout)["seconds"]
+
+
+def active_fractions(entries, out_dir):
+    """The mean active fraction of a partial image at each P, as auto measured it (its reason)."""
+    f = {}
+    for e in entries:
+        if e["group"] == "compositors" and e["status"] == "ok" and e["name"].endswith(" auto"):
+            j = json.load(open(os.path.join(out_dir, e["stats"])))
+            m = re.search(r"active ([0-9.]+)%", j.get("compositor_reason", ""))
+            if m:
+                f.setdefault(e["ranks"], []).append(float(m[1]) / 100)
+    return {P: statistics.median(v) for P, v in f.items()}
+
+
+def calibrate(base_net, pp, out):
+    """The local network model with alpha and beta from the ping-pong (plain MPI, 8 B and 1 MiB):
+    the other figures stay those of bench/networks/local.json."""
+    net = json.load(open(base_net))
+    rows = {int(k): v for k, v in pp.get("rows", {}).items()}
+    if pp.get("status") == "ok" and 8 in rows and (1 << 20) in rows:
+        a = rows[8]["mpi_s"]
+        b = (1 << 20) / max(rows[1 << 20]["mpi_s"] - a, 1e-12)
+        net["alpha_s"], net["bytes_per_s"] = a, b
+        net["about"] = (f"Calibrated by scripts/evaluate: alpha {a * 1e6:.3g} us and beta "
+                        f"{b / 1e9:.3g} GB/s from the plain MPI ping-pong (8 B, 1 MiB); gamma and "
+                        "the memory system from bench/networks/local.json.")
+    with open(out, "w") as f:
+        json.dump(net, f, indent=1)
+    return net
+
+
+def simulations(exe, p, entries, out_dir, nets_dir, progress):
+    image = "x".join(map(str, p["image"]))
+    sims = {}
+    for net in ("stampede2", "theta"):
+        path = os.path.join(nets_dir, f"{net}.json")
+        sims[net] = {c: {P: simulate(exe, P, image, c, 1.0, path) for P in p["sim_ranks"]}
+                     for c in COMPOSITORS}
+        progress.say(f"simulated {net}, P = {p['sim_ranks'][0]}..{p['sim_ranks'][-1]}")
+    local = os.path.join(out_dir, "local-calibrated.json")
+    f = active_fractions(entries, out_dir)
+    sims["local"] = {c: {P: simulate(exe, P, image, c, f[P], local) for P in sorted(f)}
+                     for c in COMPOSITORS}
+    sims["local_active"] = f
+    progress.say("simulated the local model at the measured P")
+    with open(os.path.join(out_dir, "runs", "simulate.json"), "w") as fh:
+        json.dump(sims, fh, indent=1, sort_keys=True)
+    return sims
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="scripts/evaluate", description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="few frames, one run each (<= 10 min)")
+    ap.add_argument("--smoke", action="store_true", help=argparse.SUPPRESS)  # the test's size
+    ap.add_argument("--out", default="eval", help="output folder (default eval)")
+    ap.add_argument("--build", default="build/release", help="build folder (default build/release)")
+    ap.add_argument("--report-only", action="store_true",
+                    help="rewrite DIR/report.md and its plots from the runs already in DIR")
+    a = ap.parse_args()
+    mode = "smoke" if a.smoke else "quick" if a.quick else "full"
+    cores = os.cpu_count() or 1
+    p = plan(mode, cores)
+    out = os.path.abspath(a.out)
+    runs_dir = os.path.join(out, "runs")
+    os.makedirs(runs_dir, exist_ok=True)
+    exe = os.path.abspath(os.path.join(a.build, "brickray"))
+    here = os.path.dirname(os.path.abspath(__file__))
+    nets = os.path.join(here, "..", "networks")
+    manifest = os.path.join(runs_dir, "manifest.json")
+    if not a.report_only:
+        if not os.access(exe, os.X_OK):
+            sys.exit(f"evaluate: {exe} is not built (scripts/build release)")
+        cfgs = configurations(p, cores)
+        progress = Progress(len(cfgs) * p["reps"] + 4)
+        t0 = time.monotonic()
+        pp = pingpong(os.path.abspath(a.build), p["pingpong"], os.path.join(runs_dir, "pingpong.json"))
+        progress.say(f"ping-pong: {pp['status']}")
+        calibrate(os.path.join(nets, "local.json"), pp, os.path.join(out, "local-calibrated.json"))
+        entries = []
+        for rep in range(1, p["reps"] + 1):
+            for cfg in cfgs:
+                e = bench(exe, p, cfg, rep, runs_dir)
+                entries.append(e)
+                progress.say(f"{cfg[0]} {cfg[1]} ({cfg[3]} rank(s) x {cfg[4]} thread(s), "
+                             f"{cfg[5][0]}x{cfg[5][1]}): {e['status']}"
+                             + (f" ({e['error']})" if e["status"] != "ok" else ""))
+        sims = simulations(exe, p, entries, out, nets, progress)
+        meta = dict(mode=mode, plan=p, cores=cores, machine=machine(), seconds=time.monotonic() - t0,
+                    runs=entries)
+        with open(manifest, "w") as f:
+            json.dump(meta, f, indent=1)
+    report.write(out)
+    print(f"evaluate: wrote {os.path.join(out, 'report.md')}", file=sys.stderr)
+
+
+def machine():
+    model = ""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+        mem = next(int(l.split()[1]) for l in open("/proc/meminfo") if l.startswith("MemTotal"))
+    except (OSError, StopIteration):
+        mem = 0
+    load = os.getloadavg()[0]
+    mpi = subprocess.run(["mpirun", "--version"], capture_output=True, text=True).stdout.split("\n")[0]
+    return dict(cpu=model, cores=os.cpu_count(), mem_gib=round(mem / 2**20, 1), load_at_start=load,
+                mpi=mpi, date=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
+
+
+if __name__ == "__main__":
+    main()

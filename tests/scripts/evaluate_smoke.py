@@ -1,0 +1,119 @@
+"""scripts/evaluate end to end on a tiny volume (its hidden --smoke size: ML 32^3, 96x88, two
+frames, P <= 2): it must exit 0 and leave report.md, every plot the report shows as a real PNG,
+and numbers in the report that are the stats files' own (each run's mean frame, frame rate and
+peak memory, the strong-scaling ratio, the compositors' measured and predicted times, the
+simulated table, which must equal a fresh `brickray simulate`). The checker is run on a tampered
+copy too, so that a check that cannot fail is caught. Usage: evaluate_smoke.py SOURCE BUILD"""
+import json
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import zlib
+
+src, build = map(os.path.abspath, sys.argv[1:3])
+fails = []
+
+
+def check(ok, what):
+    print(("ok    " if ok else "FAIL  ") + what)
+    if not ok:
+        fails.append(what)
+
+
+def png_size(path):
+    """(width, height) of a well-formed PNG (signature, IHDR, CRCs, IEND), else None."""
+    data = open(path, "rb").read()
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        return None
+    pos, size, end = 8, None, False
+    while pos + 12 <= len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if zlib.crc32(kind + body) & 0xFFFFFFFF != struct.unpack(">I", data[pos + 8 + n:pos + 12 + n])[0]:
+            return None
+        if kind == b"IHDR":
+            size = struct.unpack(">II", body[:8])
+        end = end or kind == b"IEND"
+        pos += 12 + n
+    return size if end else None
+
+
+def problems(out):
+    """What is wrong with the evaluation in `out`: [] when the report holds the stats' numbers."""
+    bad = []
+    md = open(os.path.join(out, "report.md")).read()
+    meta = json.load(open(os.path.join(out, "runs", "manifest.json")))
+    plots = re.findall(r"!\[[^]]*\]\(([^)]+)\)", md)
+    if len(plots) < 9:
+        bad.append(f"the report shows {len(plots)} plots, expected at least 9")
+    for p in plots:
+        size = png_size(os.path.join(out, p)) if os.path.exists(os.path.join(out, p)) else None
+        if not size or size[0] < 300 or size[1] < 200:
+            bad.append(f"plot {p} is missing or not a PNG of at least 300x200 ({size})")
+    rows = {l.split("|")[2].strip(" `"): l for l in md.splitlines() if l.startswith("| ") and "`runs/" in l}
+    ok = [e for e in meta["runs"] if e["status"] == "ok"]
+    if len(ok) < 14:  # all but the baselines, which a build may not have yet
+        bad.append(f"only {len(ok)} runs succeeded")
+    for e in ok:
+        j = json.load(open(os.path.join(out, e["stats"])))
+        row = rows.get(e["stats"], "")
+        for v in (f"{j['mean_frame_s']:.4f}", f"{j['fps']:.3f}", f"{j['peak_rss_bytes_max'] / 2**20:.1f}"):
+            if f" {v} " not in row:
+                bad.append(f"{e['stats']}: {v} not in its row of the report ({row[:80]!r})")
+    st = {e["name"]: json.load(open(os.path.join(out, e["stats"]))) for e in ok if e["group"] == "strong"}
+    ratio = st["2x1"]["mean_frame_s"] / st["1x1"]["mean_frame_s"]
+    if not re.search(rf"\| frame at 2x1 ≤ 0.7x that of 1x1, defaults \| {ratio:.2f}x ", md):
+        bad.append(f"the strong-scaling target does not show the stats' ratio {ratio:.2f}")
+    for e in ok:
+        if e["group"] == "compositors" and not e["name"].endswith("auto"):
+            j = json.load(open(os.path.join(out, e["stats"])))
+            P, c = e["name"].split()
+            want = f"| {P} | {c} | {1e3 * j['composite_s_max']:.2f} | {1e3 * j['composite_predicted_s']:.2f} |"
+            if want not in md:
+                bad.append(f"compositor row {want} not in the report")
+    sims = json.load(open(os.path.join(out, "runs", "simulate.json")))
+    for P, s in sims["stampede2"]["binary-swap"].items():
+        if not re.search(rf"^\| {P} \| [0-9.]+ \| {1e3 * s:.2f} \|", md, re.M):
+            bad.append(f"simulated Stampede2 binary-swap at P = {P} ({1e3 * s:.2f} ms) not in the table")
+    return bad
+
+
+t = tempfile.mkdtemp(prefix="brickray-evaluate.")
+try:
+    out = os.path.join(t, "eval")
+    r = subprocess.run([os.path.join(src, "scripts", "evaluate"), "--smoke", "--build", build, "--out", out],
+                       capture_output=True, text=True, timeout=240)
+    check(r.returncode == 0, "scripts/evaluate --smoke exits 0" +
+          ("" if r.returncode == 0 else f" (got {r.returncode}: {r.stderr[-600:]})"))
+    check(re.search(r"evaluate \[\d+/\d+ ", r.stderr) is not None, "progress lines on stderr")
+    check(os.path.exists(os.path.join(out, "report.md")), "report.md written")
+    if not fails:
+        base = problems(out)
+        p = base
+        check(not p, "the report and its plots hold the stats files' numbers" + ("" if not p else ": " + "; ".join(p[:5])))
+        # The simulated numbers are brickray simulate's own.
+        sims = json.load(open(os.path.join(out, "runs", "simulate.json")))
+        fresh = subprocess.run([os.path.join(build, "brickray"), "simulate", "--ranks", "28", "--image", "96x88",
+                                "--compositor", "binary-swap", "--network",
+                                os.path.join(src, "bench", "networks", "stampede2.json"), "--json"],
+                               capture_output=True, text=True)
+        check(abs(json.loads(fresh.stdout)["seconds"] - sims["stampede2"]["binary-swap"]["28"]) < 1e-12,
+              "the simulated table equals a fresh brickray simulate")
+        # The checker must catch a report that lies: one run's frame rate changed, one plot gone.
+        tam = os.path.join(t, "tampered")
+        shutil.copytree(out, tam)
+        md = open(os.path.join(tam, "report.md")).read()
+        j = json.load(open(os.path.join(out, "runs", "strong-1x1.r1.json")))
+        open(os.path.join(tam, "report.md"), "w").write(md.replace(f" {j['fps']:.3f} ", f" {j['fps'] * 1.5:.3f} "))
+        check(set(problems(tam)) - set(base), "the checker catches a changed frame rate")
+        shutil.copytree(out, tam, dirs_exist_ok=True)
+        os.remove(os.path.join(tam, "fig16_memory.png"))
+        check(set(problems(tam)) - set(base), "the checker catches a missing plot")
+finally:
+    shutil.rmtree(t, ignore_errors=True)
+print(f"evaluate_smoke: {'FAILED' if fails else 'passed'}")
+sys.exit(1 if fails else 0)
