@@ -268,8 +268,9 @@ def pingpong_section(R, md):
         md.append(f"| {b} | {1e6 * r['mpi_s']:.2f} | {1e6 * r['comm_s']:.2f} |")
     net = json.load(open(os.path.join(R.out, "local-calibrated.json")))
     md += ["", f"Calibrated local model (`local-calibrated.json`): alpha {1e6 * net['alpha_s']:.3g} us, "
-           f"beta {net['bytes_per_s'] / 1e9:.3g} GB/s, gamma {1e9 * net['seconds_per_pixel']:.3g} ns a pixel, "
-           f"memory system {net['shared_memory']['memory_bytes_per_s'] / 1e9:.3g} GB/s."]
+           f"beta {net['bytes_per_s'] / 1e9:.3g} GB/s, gamma {1e9 * net['seconds_per_pixel']:.3g} ns a pixel blended, "
+           f"mu {1e9 * net.get('seconds_per_pixel_copied', 0):.3g} ns a pixel copied, "
+           f"memory system {net['shared_memory']['memory_bytes_per_s'] / 1e9:.3g} GB/s. {net.get('about', '')}"]
     return pp
 
 
@@ -296,10 +297,13 @@ def targets_section(R, md, sp, one, checks, auto, pp):
         md.append(f"| cost model within 20% of measured compositing, every compositor, P ∈ {{2, 3, 4}} | "
                   f"{len(cm) - len(bad)} of {len(cm)} within (predicted/measured "
                   f"{min(r for *_, r in cm):.2f}–{max(r for *_, r in cm):.2f}) | {verdict(not bad)} |")
-    sm = [(P, c, s / m) for P, c, m, _, s in checks if s is not None and P <= 8 and c != "auto"]
+    fit = R.meta["plan"]["comp_ranks"][:1]
+    sm = [(P, c, s / m) for P, c, m, _, s in checks
+          if s is not None and P <= 8 and c != "auto" and (P not in fit or len(R.meta["plan"]["comp_ranks"]) == 1)]
     if sm:
         bad = [r for *_, r in sm if abs(r - 1) > 0.2]
-        md.append(f"| simulator within 20% of measured compositing, P ≤ 8 | {len(sm) - len(bad)} of {len(sm)} "
+        md.append(f"| simulator (mu fitted at P = {fit[0]}) within 20% of measured compositing at the other P ≤ 8 | "
+                  f"{len(sm) - len(bad)} of {len(sm)} "
                   f"within (simulated/measured {min(r for *_, r in sm):.2f}–{max(r for *_, r in sm):.2f}) | "
                   f"{verdict(not bad)} |")
     for P, chose, t, best, tb in auto:

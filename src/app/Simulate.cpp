@@ -73,6 +73,7 @@ void printJson(const SimulateArgs& a, const NetworkModel& net, const Simulation&
                       {"busiest_link", r.busiestLink},
                       {"stretch", r.stretch},
                       {"blend_s", r.blendSeconds},
+                      {"copy_s", r.copySeconds},
                       {"seconds", r.seconds}});
   nlohmann::json j = {
       {"compositor", a.compositor}, {"ranks", a.ranks},    {"image", a.image},

@@ -30,7 +30,7 @@ double median(std::vector<double> v) {
 CommCosts measureCosts(Communicator& comm) {
   const int r = comm.rank(), partner = r ^ 1;
   const uint64_t sentBefore = comm.bytesSent();
-  double v[3] = {0, 0, 0};  // alpha, seconds per byte, seconds per pixel
+  double v[4] = {0, 0, 0, 0};  // alpha, seconds per byte, per blended pixel, per copied pixel
   if (partner < comm.size()) {
     auto oneWay = [&](size_t bytes, int reps) {
       Bytes msg(bytes);
@@ -55,20 +55,33 @@ CommCosts measureCosts(Communicator& comm) {
     v[0] = small;
     v[1] = std::max(0.0, big - small) / double(kBig);
   }
-  // gamma: blend an all-active frame as the executor does (decode plus `over`).
+  // gamma and mu on an all-active 1024x256 region (4 MiB, the size of a compositing frame, so
+  // out of the caches as in a frame; a 128x128 region, as this used to take, measured the
+  // caches): blend a frame as the executor does (decode plus `over`), and the copies beside the
+  // wire (encode a frame, copy a region into a buffer). Each the median of 5 after a warm-up.
   PartialImage a, b;
-  a.reset({0, 0, 128, 128});
+  a.reset({0, 0, 1024, 256});
   b.reset(a.rect);
   std::fill(b.rgba.begin(), b.rgba.end(), 0.25f);
-  const Bytes frame = encodeSparse(b, b.rect);
-  constexpr int kReps = 4;
-  auto t0 = Clock::now();
-  for (int i = 0; i < kReps; ++i) blendSparse(frame, a.rect, viewOf(a), false);
-  v[2] = secondsSince(t0) / (kReps * double(a.rect.area()));
-  comm.allreduceMax(v, 3);
+  Bytes frame = encodeSparse(b, b.rect);
+  const double pixels = double(a.rect.area());
+  auto perPixel = [&](auto&& op) {
+    std::vector<double> t;
+    for (int i = 0; i < 6; ++i) {
+      auto t0 = Clock::now();
+      op();
+      if (i > 0) t.push_back(secondsSince(t0) / pixels);
+    }
+    return median(t);
+  };
+  v[2] = perPixel([&] { blendSparse(frame, a.rect, viewOf(a), false); });
+  const double encode = perPixel([&] { frame = encodeSparse(b, b.rect, std::move(frame)); });
+  const double copy = perPixel([&] { copyPixels(b, viewOf(a), a.rect); });
+  v[3] = 0.5 * (encode + copy);
+  comm.allreduceMax(v, 4);
   comm.flush();
   comm.discountBytesSent(comm.bytesSent() - sentBefore);
-  return {v[0], v[1], v[2]};
+  return {v[0], v[1], v[2], v[3]};
 }
 
 double meanActiveFraction(Communicator& comm, const PartialImage& mine, int width, int height) {

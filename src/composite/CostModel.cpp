@@ -14,10 +14,10 @@ constexpr double kMessageOverheadBytes = 40;  // frame header plus one run
 constexpr double kBytesPerActivePixel = 16;
 
 struct Load {
-  double msgIn = 0, msgOut = 0, bytesIn = 0, bytesOut = 0, pixelsIn = 0;
+  double msgIn = 0, msgOut = 0, bytesIn = 0, bytesOut = 0, pixelsIn = 0, pixelsCopied = 0;
   double seconds(const CommCosts& c) const {
     return c.alpha * std::max(msgIn, msgOut) + c.secondsPerByte * std::max(bytesIn, bytesOut) +
-           c.secondsPerPixel * pixelsIn;
+           c.secondsPerPixel * pixelsIn + c.secondsPerPixelCopied * pixelsCopied;
   }
 };
 
@@ -40,13 +40,16 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
     std::vector<Load> load(P);
     std::vector<double> next(P, 0.0);
     for (size_t p = 0; p < P; ++p)
-      if (!round.keep[p].empty()) next[p] = g[p];
+      if (!round.keep[p].empty()) {
+        next[p] = g[p];
+        load[p].pixelsCopied += double(round.keep[p].area()) * density(g[p]);
+      }
     for (const Transfer& t : round.transfers) {
       const double active = double(t.region.area()) * density(g[size_t(t.from)]);
       const double bytes = kBytesPerActivePixel * active + kMessageOverheadBytes;
       Load& in = load[size_t(t.to)];
       Load& out = load[size_t(t.from)];
-      out.msgOut += 1, out.bytesOut += bytes;
+      out.msgOut += 1, out.bytesOut += bytes, out.pixelsCopied += active;
       in.msgIn += 1, in.bytesIn += bytes, in.pixelsIn += active;
       next[size_t(t.to)] += g[size_t(t.from)];
     }
@@ -55,15 +58,28 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
     total += worst;
     g = std::move(next);
   }
-  Load gather;  // rank 0 receives every other owned region
+  Load gather;  // rank 0 receives every other owned region, copies its own
   for (size_t p = 0; p < P; ++p) {
-    if (int(p) == rank0Position || s.owned[p].empty()) continue;
     const double active = double(s.owned[p].area()) * density(g[p]);
+    gather.pixelsCopied = std::max(gather.pixelsCopied, active);  // in parallel: the slowest
+    if (int(p) == rank0Position || s.owned[p].empty()) continue;
     gather.msgIn += 1;
     gather.bytesIn += kBytesPerActivePixel * active + kMessageOverheadBytes;
     gather.pixelsIn += active;
   }
   return total + gather.seconds(c);
+}
+
+double predictLocalSeconds(const std::vector<Rect>& rects, int width, int height,
+                           const CommCosts& c) {
+  const Rect image{0, 0, width, height};
+  double worst = 0;
+  for (size_t r = 0; r < rects.size(); ++r) {
+    double pixels = double(clipRect(rects[r], image).area());
+    if (r == 0) pixels += 0.5 * double(image.area());
+    worst = std::max(worst, pixels);
+  }
+  return c.secondsPerPixelCopied * worst;
 }
 
 CompositorChoice chooseCompositor(int ranks, int width, int height, double f, const CommCosts& c,
@@ -88,10 +104,12 @@ CompositorChoice chooseCompositor(int ranks, int width, int height, double f, co
   }
   char inputs[200];
   std::snprintf(inputs, sizeof inputs,
-                " (P=%d, %dx%d, active %.1f%%, alpha %.3g us, beta %.3g MB/s, gamma %.3g Mpx/s)",
+                " (P=%d, %dx%d, active %.1f%%, alpha %.3g us, beta %.3g MB/s, gamma %.3g Mpx/s, "
+                "mu %.3g Mpx/s)",
                 ranks, width, height, 100 * std::clamp(f, 0.0, 1.0), c.alpha * 1e6,
                 c.secondsPerByte > 0 ? 1e-6 / c.secondsPerByte : INFINITY,
-                c.secondsPerPixel > 0 ? 1e-6 / c.secondsPerPixel : INFINITY);
+                c.secondsPerPixel > 0 ? 1e-6 / c.secondsPerPixel : INFINITY,
+                c.secondsPerPixelCopied > 0 ? 1e-6 / c.secondsPerPixelCopied : INFINITY);
   choice.reason += inputs;
   return choice;
 }

@@ -2,6 +2,7 @@
 // measured latency, bandwidth and blending speed, the rank count, image size and active pixels.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "composite/Schedule.h"
 #include "core/Communicator.h"
@@ -13,6 +14,9 @@ struct CommCosts {
   double alpha = 0;            // seconds per message (latency)
   double secondsPerByte = 0;   // 1 / beta, beta the bandwidth in bytes/s
   double secondsPerPixel = 0;  // 1 / gamma, gamma the `over` speed in pixels/s
+  // mu: one pixel through memory off the wire (encoded into a frame, copied into the next
+  // round's buffer or into the output); on a 1024x933 image these copies outweigh the wire.
+  double secondsPerPixelCopied = 0;
 };
 
 // Collective: alpha, beta and gamma measured on this communicator (CostMeasure.cpp), the same
@@ -26,16 +30,24 @@ double meanActiveFraction(Communicator& comm, const PartialImage& mine, int widt
 // (assumed spread independently), and rank 0 sits at position rank0Position:
 //
 //   T = sum over rounds of max over positions p of
-//         alpha * max(m_in, m_out) + max(b_in, b_out) / beta + n_in / gamma
+//         alpha * max(m_in, m_out) + max(b_in, b_out) / beta + n_in / gamma + mu * n_copied
 //     + the same terms for rank 0 receiving every other owned region in the final gather,
 //
-// where m counts p's messages, n_in the active pixels it receives and b the bytes,
-// 16 * active pixels + 40 (header and one run) per message. A transfer of a region of A pixels
-// from a sender whose data composites g partials carries A * d(g) active pixels, with
-// d(g) = 1 - (1 - f)^g; g adds up along the schedule. Messages that the executor skips because
-// the sender's bricks miss the region are not modelled (the model is blind to rects).
+// where m counts p's messages, n_in the active pixels it receives, b the bytes, 16 * active
+// pixels + 40 (header and one run) per message, and n_copied the pixels it encodes into its
+// frames plus those it keeps (copied into the round's new buffer); in the gather the larger of
+// rank 0's copy of its own region and the slowest sender's encoding. A transfer of a region of A
+// pixels from a sender whose data composites g partials carries A * d(g) active pixels, with d(g) =
+// 1 - (1 - f)^g; g adds up along the schedule. Messages that the executor skips because the
+// sender's bricks miss the region are not modelled (the model is blind to rects).
 double predictSeconds(const Schedule& s, const CommCosts& c, double activeFraction,
                       int rank0Position);
+
+// Predicted seconds of the compositing that precedes any schedule, on the slowest rank: each rank
+// copies its partial over rects[rank] into the image it composites, and rank 0 first clears the
+// width x height output (half a copy a pixel: it only writes).
+double predictLocalSeconds(const std::vector<Rect>& rects, int width, int height,
+                           const CommCosts& c);
 
 struct CompositorChoice {
   std::string name;

@@ -84,9 +84,10 @@ NetworkModel parseNetwork(const std::string& text, const std::string& source) {
   Reader r(source);
   const json root = json::parse(text, nullptr, false);
   if (root.is_discarded()) r.fail("is not valid JSON");
-  r.onlyKeys(root, "the top level",
-             {"name", "about", "topology", "alpha_s", "bytes_per_s", "seconds_per_pixel",
-              "hop_latency_s", "fat_tree", "dragonfly", "shared_memory"});
+  r.onlyKeys(
+      root, "the top level",
+      {"name", "about", "topology", "alpha_s", "bytes_per_s", "seconds_per_pixel",
+       "seconds_per_pixel_copied", "hop_latency_s", "fat_tree", "dragonfly", "shared_memory"});
   NetworkModel m;
   const json& name = root.contains("name") ? root["name"] : json(source);
   if (!name.is_string()) r.fail("has a \"name\" that is not a string");
@@ -98,6 +99,9 @@ NetworkModel parseNetwork(const std::string& text, const std::string& source) {
   m.bytesPerSecond = r.number(root, "bytes_per_s", top);
   m.secondsPerPixel = r.number(root, "seconds_per_pixel", top, false);
   m.hopLatency = root.contains("hop_latency_s") ? r.number(root, "hop_latency_s", top, false) : 0;
+  m.secondsPerPixelCopied = root.contains("seconds_per_pixel_copied")
+                                ? r.number(root, "seconds_per_pixel_copied", top, false)
+                                : 0;
   if (kind == "fat-tree") {
     m.topology = Topology::FatTree;
     readFatTree(r, r.at(root, "fat_tree", top), m);

@@ -12,10 +12,11 @@ enum class Topology { SharedMemory, FatTree, Dragonfly };
 struct NetworkModel {
   std::string name;
   Topology topology = Topology::SharedMemory;
-  double alpha = 0;            // seconds per message, end to end, between neighbours
-  double bytesPerSecond = 0;   // beta: what one rank injects (or takes in) per second
-  double secondsPerPixel = 0;  // gamma: one `over` of a received pixel
-  double hopLatency = 0;       // seconds per switch or router hop beyond the first
+  double alpha = 0;                  // seconds per message, end to end, between neighbours
+  double bytesPerSecond = 0;         // beta: what one rank injects (or takes in) per second
+  double secondsPerPixel = 0;        // gamma: one `over` of a received pixel
+  double secondsPerPixelCopied = 0;  // mu: a pixel encoded, kept or copied off the wire
+  double hopLatency = 0;             // seconds per switch or router hop beyond the first
   // SharedMemory: every message crosses one memory system of this capacity.
   double memoryBytesPerSecond = 0;
   // FatTree: nodes under one leaf switch share nothing beyond their NICs; a message between

@@ -23,8 +23,11 @@ class ScheduledCompositor final : public Compositor {
     // messages (collectives on data every rank shares: the same bits everywhere).
     if (!measured_) costs_ = measureCosts(comm), measured_ = true;
     const double f = meanActiveFraction(comm, mine, width, height);
+    // The prediction covers what composite_s_max measures: the copy of this rank's bricks into
+    // its partial (and rank 0's clearing of the output) before the schedule, then the schedule.
     CompositeReport report{name(), "", costs_,
-                           predictSeconds(s, costs_, f, positionsOf(order, P)[0])};
+                           predictLocalSeconds(rects, width, height, costs_) +
+                               predictSeconds(s, costs_, f, positionsOf(order, P)[0])};
     runSchedule(comm, s, mine, order, rects, out);
     return report;
   }

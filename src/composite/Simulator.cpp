@@ -13,6 +13,7 @@ namespace {
 // What one position does in a round.
 struct Endpoint {
   double msgIn = 0, msgOut = 0, bytesIn = 0, bytesOut = 0, pixelsIn = 0, linkSeconds = 0;
+  double pixelsCopied = 0;
   int hops = 0;
 };
 
@@ -32,11 +33,16 @@ class RoundModel {
     Endpoint& in = ends_[size_t(msg.to)];
     const Route r = routes_.route(msg.from, msg.to);
     out.msgOut += 1, out.bytesOut += msg.bytes, out.hops = std::max(out.hops, r.hops);
+    out.pixelsCopied += msg.pixels;  // encoded
     in.msgIn += 1, in.bytesIn += msg.bytes, in.pixelsIn += msg.pixels;
     in.hops = std::max(in.hops, r.hops);
     for (int i = 0; i < r.links; ++i) load_[size_t(r.link[i])] += msg.bytes;
     round_.messages += 1, round_.bytes += msg.bytes;
   }
+
+  // Pixels a position copies off the wire (kept into its next buffer, or its own region).
+  void copy(size_t position, double pixels) { ends_[position].pixelsCopied += pixels; }
+  void setCopy(size_t position, double pixels) { ends_[position].pixelsCopied = pixels; }
 
   // Pass 2 (after every add): each message's endpoints wait for the busiest link it crosses.
   void contend(const Message& msg) {
@@ -56,13 +62,15 @@ class RoundModel {
     for (const Endpoint& e : ends_) {
       const double bytes = std::max(e.bytesIn, e.bytesOut);
       const double wire = bytes / m_.bytesPerSecond;
+      const double copied = m_.secondsPerPixelCopied * e.pixelsCopied;
       const double rest = m_.alpha * std::max(e.msgIn, e.msgOut) + m_.hopLatency * e.hops +
-                          m_.secondsPerPixel * e.pixelsIn;
+                          m_.secondsPerPixel * e.pixelsIn + copied;
       const double t = rest + std::max(wire, e.linkSeconds);
       free = std::max(free, rest + wire);
       round_.maxRankBytes = std::max(round_.maxRankBytes, bytes);
       round_.wireSeconds = std::max(round_.wireSeconds, wire);
       round_.blendSeconds = std::max(round_.blendSeconds, m_.secondsPerPixel * e.pixelsIn);
+      round_.copySeconds = std::max(round_.copySeconds, copied);
       round_.seconds = std::max(round_.seconds, t);
     }
     if (free > 0) round_.stretch = round_.seconds / free;
@@ -104,6 +112,11 @@ Simulation simulateSchedule(const Schedule& s, const NetworkModel& m, double f) 
   auto density = [&](double g) { return f >= 1 ? 1.0 : 1.0 - std::pow(1.0 - f, g); };
   std::vector<double> g(P, 1.0);  // partials composited into each position's data
   Simulation sim;
+  if (m.secondsPerPixelCopied > 0 && P > 0) {
+    RoundModel local(m, routes, s.ranks);
+    local.copy(0, (0.5 + f) * double(s.width) * double(s.height));
+    sim.rounds.push_back(local.finish("local"));
+  }
   for (size_t r = 0; r < s.rounds.size(); ++r) {
     const Round& round = s.rounds[r];
     RoundModel model(m, routes, s.ranks);
@@ -114,6 +127,8 @@ Simulation simulateSchedule(const Schedule& s, const NetworkModel& m, double f) 
     };
     for (const Transfer& t : round.transfers) model.add(message(t));
     for (const Transfer& t : round.transfers) model.contend(message(t));
+    for (size_t p = 0; p < P; ++p)
+      if (!round.keep[p].empty()) model.copy(p, double(round.keep[p].area()) * d[p]);
     sim.rounds.push_back(model.finish(std::to_string(r)));
     std::vector<double> next(P, 0.0);
     for (size_t p = 0; p < P; ++p)
@@ -128,6 +143,9 @@ Simulation simulateSchedule(const Schedule& s, const NetworkModel& m, double f) 
     if (!s.owned[p].empty()) msgs.push_back(frame(int(p), 0, s.owned[p], density(g[p])));
   for (const Message& msg : msgs) gather.add(msg);
   for (const Message& msg : msgs) gather.contend(msg);
+  double slowest = P > 0 ? double(s.owned[0].area()) * density(g[0]) : 0;  // rank 0's own copy
+  for (const Message& msg : msgs) slowest = std::max(slowest, msg.pixels);
+  if (P > 0) gather.setCopy(0, slowest);
   sim.rounds.push_back(gather.finish("gather"));
   for (const SimulatedRound& r : sim.rounds) {
     sim.seconds += r.seconds;

@@ -20,6 +20,7 @@ struct SimulatedRound {
   std::string busiestLink;  // its name; "" when no shared link carries anything
   double stretch = 1;       // seconds over the round's time without the link term (>= 1)
   double blendSeconds = 0;  // the most gamma * pixels one position blends
+  double copySeconds = 0;   // the most mu * pixels one position encodes, keeps or copies
   double seconds = 0;       // the round's time (see simulateSchedule)
 };
 
@@ -37,10 +38,13 @@ struct Simulation {
 // A round takes max over positions p of
 //   alpha * max(m_in, m_out) + hopLatency * (most hops of p's messages)
 //     + max(b_in / beta, b_out / beta, the longest load/capacity of a link p's messages cross)
-//     + gamma * (pixels p receives),
+//     + gamma * (pixels p receives) + mu * (pixels p encodes into its frames or keeps),
 // where the link term is the contention: a link shared by several messages delivers its whole
 // load no sooner than load / capacity. The gather is one more round: every owner but rank 0
-// sends its owned region to rank 0.
+// sends its owned region to rank 0, whose mu term is the larger of its copy of its own region
+// and the slowest sender's encoding. Where the model has a mu, a first round "local" is each
+// rank's copy of its partial into the image it composites and rank 0's clearing of the output:
+// mu * (1/2 + f) * width * height (the partial's pixels estimated as the active ones).
 Simulation simulateSchedule(const Schedule& s, const NetworkModel& m, double activeFraction);
 
 }  // namespace br

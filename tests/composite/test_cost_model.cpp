@@ -4,6 +4,12 @@
 
 #include "composite/CostModel.h"
 
+#include <cmath>
+#include <mutex>
+#include <vector>
+
+#include "composite/ThreadRanks.h"
+
 namespace br {
 namespace {
 
@@ -29,6 +35,49 @@ TEST(CostModel, BandwidthOnlyCountsActiveBytes) {
   EXPECT_DOUBLE_EQ(predictSeconds(reduceSchedule(2, 10, 10, 0), bandwidth, 1.0, 0), 1600 + 40);
   // Nothing active: framing only.
   EXPECT_DOUBLE_EQ(predictSeconds(reduceSchedule(2, 10, 10, 0), bandwidth, 0.0, 0), 40);
+}
+
+TEST(CostModel, CopyCostCountsEncodedKeptAndGatheredPixels) {
+  // mu only, every pixel active, a 10x10 image.
+  const CommCosts copy{0.0, 0.0, 0.0, 1.0};
+  // reduce onto position 0: the root keeps (copies) 100 pixels while position 1 encodes its
+  // 100; the gather is the root's copy of its own 100.
+  EXPECT_DOUBLE_EQ(predictSeconds(reduceSchedule(2, 10, 10, 0), copy, 1.0, 0), 100 + 100);
+  // binary-swap: each keeps one half and encodes the other (100), then the halves are gathered
+  // in parallel (rank 0 copies its 50 while the other encodes 50).
+  EXPECT_DOUBLE_EQ(predictSeconds(binarySwapSchedule(2, 10, 10), copy, 1.0, 0), 100 + 50);
+  // Nothing active: nothing to copy.
+  EXPECT_DOUBLE_EQ(predictSeconds(binarySwapSchedule(2, 10, 10), copy, 0.0, 0), 0);
+}
+
+TEST(CostModel, LocalCompositingIsTheSlowestRanksCopyAndRankZerosClear) {
+  const CommCosts copy{0.0, 0.0, 0.0, 1.0};
+  // Rank 0: a 4x4 partial plus half a pixel for each of the 100 it clears (66); rank 1: 100.
+  EXPECT_DOUBLE_EQ(predictLocalSeconds({{0, 0, 4, 4}, {0, 0, 10, 10}}, 10, 10, copy), 100);
+  EXPECT_DOUBLE_EQ(predictLocalSeconds({{0, 0, 4, 4}, {0, 0, 2, 2}}, 10, 10, copy), 66);
+  // Rects off the image count only their part on it.
+  EXPECT_DOUBLE_EQ(predictLocalSeconds({{-5, -5, 0, 0}, {-5, -5, 5, 5}}, 10, 10, copy), 50);
+  EXPECT_DOUBLE_EQ(predictLocalSeconds({{0, 0, 10, 10}}, 10, 10, CommCosts{1, 1, 1, 0}), 0);
+}
+
+TEST(CostModel, MeasuredCostsArePositiveAndTheSameOnEveryRank) {
+  std::mutex m;
+  std::vector<CommCosts> got;
+  runThreadRanks(3, [&](Communicator& comm) {
+    CommCosts c = measureCosts(comm);
+    std::lock_guard<std::mutex> lock(m);
+    got.push_back(c);
+  });
+  ASSERT_EQ(got.size(), 3u);
+  for (const CommCosts& c : got) {
+    // A pixel blended or copied costs something, and less than a millisecond.
+    EXPECT_GT(c.secondsPerPixel, 0);
+    EXPECT_LT(c.secondsPerPixel, 1e-3);
+    EXPECT_GT(c.secondsPerPixelCopied, 0);
+    EXPECT_LT(c.secondsPerPixelCopied, 1e-3);
+    EXPECT_EQ(c.secondsPerPixelCopied, got[0].secondsPerPixelCopied);  // bit-identical
+    EXPECT_EQ(c.secondsPerPixel, got[0].secondsPerPixel);
+  }
 }
 
 TEST(CostModel, ChoosesByRegime) {

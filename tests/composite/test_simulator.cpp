@@ -23,6 +23,29 @@ NetworkModel fatTree(int nodesPerLeaf, int uplinks, double uplinkBytesPerSecond)
                       "test");
 }
 
+// mu alone (1 s a pixel copied), binary-swap of two ranks over a 10x10 image, every pixel
+// active: "local" is rank 0's clear (50) and partial (100); round 0 each position encodes the
+// half it sends (50) and keeps the other (50); the gather is rank 0's copy of its half while
+// position 1 encodes its half (50).
+TEST(Simulator, CopyCostByHand) {
+  const NetworkModel m = parseNetwork(R"({"topology": "shared-memory", "alpha_s": 0,
+      "bytes_per_s": 1e30, "seconds_per_pixel": 0, "seconds_per_pixel_copied": 1,
+      "shared_memory": {"memory_bytes_per_s": 1e30}})",
+                                      "test");
+  const Simulation sim = simulateSchedule(binarySwapSchedule(2, 10, 10), m, 1.0);
+  ASSERT_EQ(sim.rounds.size(), 3u);
+  EXPECT_EQ(sim.rounds[0].label, "local");
+  EXPECT_NEAR(sim.rounds[0].seconds, 150, 1e-9);
+  EXPECT_NEAR(sim.rounds[1].seconds, 100, 1e-9);
+  EXPECT_NEAR(sim.rounds[2].seconds, 50, 1e-9);
+  EXPECT_NEAR(sim.rounds[1].copySeconds, 100, 1e-9);
+  // Without mu there is no local round and no copy term (the other models' files).
+  const NetworkModel none = parseNetwork(R"({"topology": "shared-memory", "alpha_s": 0,
+      "bytes_per_s": 1e30, "seconds_per_pixel": 0, "shared_memory": {"memory_bytes_per_s": 1e30}})",
+                                         "test");
+  EXPECT_EQ(simulateSchedule(binarySwapSchedule(2, 10, 10), none, 1.0).rounds.size(), 2u);
+}
+
 // P = 2 direct-send over a 4x2 image: one round in which each position sends the other the row
 // it owns (4 pixels: a 32-byte header, one 8-byte run, 64 bytes of pixels = 104 bytes) and
 // blends 4 pixels, then position 1 sends its row to rank 0 (104 bytes, 4 pixels blended).
