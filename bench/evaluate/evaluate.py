@@ -27,7 +27,7 @@ def plan(mode, cores):
                ranks=[1, 2, 4, 8], comp_ranks=[2, 3, 4, 8],
                sim_ranks=[2, 4, 8, 16, 28, 32, 64, 128, 256, 1024, 4096, 32768])
     if mode == "quick":
-        return dict(big, frames=6, weak_frames=3, comp_frames=6, reps=1, pingpong=30)
+        return dict(big, frames=6, weak_frames=3, comp_frames=6, reps=1, pingpong=20)
     if mode == "full":
         return dict(big, frames=36, weak_frames=12, comp_frames=12, reps=3, pingpong=100)
     return dict(volume="builtin:marschner-lobb:32", image=(96, 88), weak_base=64, ranks=[1, 2],

@@ -40,6 +40,19 @@ for net in local "$NETS/local.json" "$NETS/stampede2.json" "$NETS/theta.json"; d
   done
 done
 
+# The built-in model "local" is bench/networks/local.json (the README says so): the same times.
+br_case
+if expect_ok "local built in" simulate --ranks 4 --compositor binary-swap --active 0.4 --json &&
+  cp "$BR_OUT" "$T/builtin.json" &&
+  expect_ok "local.json" simulate --ranks 4 --compositor binary-swap --active 0.4 --json --network "$NETS/local.json"; then
+  why=$("$BR_PY" -c 'import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+if a["seconds"] != b["seconds"] or [r["seconds"] for r in a["rounds"]] != [r["seconds"] for r in b["rounds"]]:
+    print("built-in %r s, local.json %r s" % (a["seconds"], b["seconds"]))' "$T/builtin.json" "$BR_OUT")
+  [[ -z $why ]] && br_pass "the built-in local model equals bench/networks/local.json" ||
+    br_fail "the built-in local model equals bench/networks/local.json" "$why"
+fi
+
 # --json: the totals are the sums over the rounds: a fold of the 4 excess ranks, 3 swaps of 8, the
 # gather of 7.
 br_case
