@@ -20,14 +20,16 @@ BASELINES = ["sort-middle", "slivr"]
 
 
 def plan(mode, cores):
-    """What each mode runs. quick: ML 256^3 at the paper's 1024x933, few frames; full: the
-    protocol's 36 frames and three runs of each measurement (the report takes the median run);
+    """What each mode runs. quick: ML 256^3 at the paper's 1024x933, few frames, compositors at
+    P <= 4; full: the protocol's 36 frames, compositors at P <= 8 too, and three runs of each
+    measurement (the report takes the median run);
     smoke (for the test): a tiny volume and image, two frames, P <= 2."""
     big = dict(volume="builtin:marschner-lobb:256", image=(1024, 933), weak_base=1024,
                ranks=[1, 2, 4, 8], comp_ranks=[2, 3, 4, 8],
                sim_ranks=[2, 4, 8, 16, 28, 32, 64, 128, 256, 1024, 4096, 32768])
     if mode == "quick":
-        return dict(big, frames=6, weak_frames=3, comp_frames=6, reps=1, pingpong=20)
+        return dict(big, comp_ranks=[2, 3, 4], frames=6, weak_frames=2, comp_frames=5, reps=1,
+                    pingpong=20)
     if mode == "full":
         return dict(big, frames=36, weak_frames=12, comp_frames=12, reps=3, pingpong=100)
     return dict(volume="builtin:marschner-lobb:32", image=(96, 88), weak_base=64, ranks=[1, 2],
@@ -257,6 +259,7 @@ def main():
     if not a.report_only:
         if not os.access(exe, os.X_OK):
             sys.exit(f"evaluate: {exe} is not built (scripts/build release)")
+        mach = machine()  # the load average before the first run
         cfgs = configurations(p, cores)
         progress = Progress(len(cfgs) * p["reps"] + 4)
         t0 = time.monotonic()
@@ -272,8 +275,8 @@ def main():
                              f"{cfg[5][0]}x{cfg[5][1]}): {e['status']}"
                              + (f" ({e['error']})" if e["status"] != "ok" else ""))
         sims = simulations(exe, p, entries, out, nets, progress)
-        meta = dict(mode=mode, plan=p, cores=cores, machine=machine(), seconds=time.monotonic() - t0,
-                    runs=entries)
+        meta = dict(mode=mode, plan=p, cores=cores, machine=dict(mach, load_at_end=os.getloadavg()[0]),
+                    seconds=time.monotonic() - t0, runs=entries)
         with open(manifest, "w") as f:
             json.dump(meta, f, indent=1)
     report.write(out)

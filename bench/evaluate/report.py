@@ -104,7 +104,7 @@ def core_seconds(j):
     return s["render"] + s["wait"] + s["composite"]
 
 
-def scaling_section(R, md, cap, cores):
+def scaling_section(R, md, cap, cores, weak_cap):
     md += ["", "## Strong scaling at the fixed image (figures 11, 13, 14)", "",
            f"Ranks x threads per rank; this machine has {cores} cores, so beyond {cores} the ranks "
            "time-share the cores (oversubscribed): there the frame time measures the time-sharing "
@@ -149,9 +149,9 @@ def scaling_section(R, md, cap, cores):
         wpts.append((e["ranks"], e["threads"], j["mean_frame_s"], f"{label(e)}, {im}"))
     if weak:
         figures.scaling(wpts, None, cores, os.path.join(R.out, "weak.png"),
-                        "Weak scaling (image 1024·√P square)", "mean frame time (s)", cap)
+                        "Weak scaling (image 1024·√P square)", "mean frame time (s)", weak_cap)
         figures.stages(wrows, os.path.join(R.out, "fig15_stages_weak.png"),
-                       "Seconds by stage, weak scaling (figure 15)", cap)
+                       "Seconds by stage, weak scaling (figure 15)", weak_cap)
         md += ["", "![weak scaling](weak.png)", "", "![stages, weak scaling](fig15_stages_weak.png)"]
     return one
 
@@ -241,6 +241,8 @@ def memory_section(R, md, cap):
         if e:
             rows.append((f"{name} {label(e)}", name, e["j"]["peak_rss_bytes_max"], e["j"]["peak_rss_bytes_sum"]))
     for e in sorted(R.group("strong"), key=lambda e: (e["ranks"], e["threads"])):
+        if e["ranks"] == 1 and e["threads"] > 1 and R.get("renderers", "brickray"):
+            continue  # the same configuration as the renderers' brickray run, shown above
         rows.append((f"brickray {label(e)}", "brickray", e["j"]["peak_rss_bytes_max"], e["j"]["peak_rss_bytes_sum"]))
     if not rows:
         return
@@ -354,8 +356,11 @@ def write(out):
         sims = json.load(open(sp_path))
     body = []
     sp = renderers_section(R, body, cap)
-    one = scaling_section(R, body, cap, cores)
-    checks, auto = compositors_section(R, body, cap, sims)
+    weak_cap = (f"{p['volume']}, 1024·√P square, {p['weak_frames']} frames; {cores}-core {m['cpu']}, "
+                f"load {m['load_at_start']:.1f}")
+    one = scaling_section(R, body, cap, cores, weak_cap)
+    comp_cap = cap.replace(f"{p['frames']} frames", f"{p['comp_frames']} frames")
+    checks, auto = compositors_section(R, body, comp_cap, sims)
     simulated_section(R, body, sims)
     memory_section(R, body, cap)
     pp = pingpong_section(R, body)
@@ -363,7 +368,8 @@ def write(out):
     md = [f"# brickray evaluation ({R.meta['mode']} run)", "",
           f"Made by `scripts/evaluate{' --quick' if R.meta['mode'] == 'quick' else ''}` on {m['date']} in "
           f"{R.meta['seconds'] / 60:.1f} min: {cores} cores of {m['cpu']}, {m['mem_gib']} GiB, {m['mpi']}, "
-          f"load average {m['load_at_start']:.1f} at the start. Volume `{p['volume']}`, {w}x{h}, "
+          f"load average {m['load_at_start']:.1f} at the start and {m.get('load_at_end', float('nan')):.1f} at the end "
+          "(other work shared the cores: timings at a load above the core count measure time-sharing). Volume `{p['volume']}`, {w}x{h}, "
           f"{p['frames']} frames rotating (weak scaling {p['weak_frames']}, compositors {p['comp_frames']}), "
           f"{p['reps']} run(s) of each configuration. Every rank runs under `mpirun --oversubscribe "
           "--bind-to none`; configurations with more ranks x threads than cores time-share them.", ""]
