@@ -245,6 +245,9 @@ def main():
     ap.add_argument("--build", default="build/release", help="build folder (default build/release)")
     ap.add_argument("--report-only", action="store_true",
                     help="rewrite DIR/report.md and its plots from the runs already in DIR")
+    ap.add_argument("--only", default="",
+                    help="comma-separated groups (renderers, strong, ert-off, weak, compositors) to "
+                         "run again into DIR's earlier run, keeping the other groups' runs")
     a = ap.parse_args()
     mode = "smoke" if a.smoke else "quick" if a.quick else "full"
     cores = os.cpu_count() or 1
@@ -261,12 +264,24 @@ def main():
             sys.exit(f"evaluate: {exe} is not built (scripts/build release)")
         mach = machine()  # the load average before the first run
         cfgs = configurations(p, cores)
+        only = [g for g in a.only.split(",") if g]
+        kept = []
+        if only:
+            unknown = sorted(set(only) - {c[0] for c in cfgs})
+            if unknown or not os.path.exists(manifest):
+                sys.exit(f"evaluate: --only needs an earlier run in {out} and groups of "
+                         f"{sorted({c[0] for c in cfgs})} (got {', '.join(unknown) or 'no earlier run'})")
+            old = json.load(open(manifest))
+            if old["mode"] != mode:
+                sys.exit(f"evaluate: the earlier run in {out} is a {old['mode']} run, not {mode}")
+            kept = [e for e in old["runs"] if e["group"] not in only]
+            cfgs = [c for c in cfgs if c[0] in only]
         progress = Progress(len(cfgs) * p["reps"] + 4)
         t0 = time.monotonic()
         pp = pingpong(os.path.abspath(a.build), p["pingpong"], os.path.join(runs_dir, "pingpong.json"))
         progress.say(f"ping-pong: {pp['status']}")
         calibrate(os.path.join(nets, "local.json"), pp, os.path.join(out, "local-calibrated.json"))
-        entries = []
+        entries = list(kept)
         for rep in range(1, p["reps"] + 1):
             for cfg in cfgs:
                 e = bench(exe, p, cfg, rep, runs_dir)
@@ -274,9 +289,10 @@ def main():
                 progress.say(f"{cfg[0]} {cfg[1]} ({cfg[3]} rank(s) x {cfg[4]} thread(s), "
                              f"{cfg[5][0]}x{cfg[5][1]}): {e['status']}"
                              + (f" ({e['error']})" if e["status"] != "ok" else ""))
-        sims = simulations(exe, p, entries, out, nets, progress)
+        simulations(exe, p, entries, out, nets, progress)
+        seconds = time.monotonic() - t0 + (old["seconds"] if only else 0)
         meta = dict(mode=mode, plan=p, cores=cores, machine=dict(mach, load_at_end=os.getloadavg()[0]),
-                    seconds=time.monotonic() - t0, runs=entries)
+                    seconds=seconds, runs=entries, rerun=only)
         with open(manifest, "w") as f:
             json.dump(meta, f, indent=1)
     report.write(out)

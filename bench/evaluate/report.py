@@ -372,7 +372,9 @@ def write(out):
           "(other work shared the cores: timings at a load above the core count measure time-sharing). Volume `{p['volume']}`, {w}x{h}, "
           f"{p['frames']} frames rotating (weak scaling {p['weak_frames']}, compositors {p['comp_frames']}), "
           f"{p['reps']} run(s) of each configuration. Every rank runs under `mpirun --oversubscribe "
-          "--bind-to none`; configurations with more ranks x threads than cores time-share them.", ""]
+          "--bind-to none`; configurations with more ranks x threads than cores time-share them."
+          + (f" The groups {', '.join(R.meta['rerun'])} were run again into this folder later (`--only`)."
+             if R.meta.get("rerun") else ""), ""]
     targets_section(R, md, sp, one, checks, auto, pp)
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(md + body) + "\n")
