@@ -159,7 +159,7 @@ def active_fractions(entries, out_dir):
 
 def calibrate(base_net, pp, out):
     """The local network model with alpha and beta from the ping-pong (plain MPI, 8 B and 1 MiB);
-    gamma and mu are fitted to the measured compositing afterwards (fit_copy_cost)."""
+    gamma and mu come from the compositor runs afterwards (measured_costs)."""
     net = json.load(open(base_net))
     rows = {int(k): v for k, v in pp.get("rows", {}).items()}
     if pp.get("status") == "ok" and 8 in rows and (1 << 20) in rows:
@@ -171,47 +171,31 @@ def calibrate(base_net, pp, out):
     return net
 
 
-def fit_copy_cost(exe, image, entries, out_dir, path, fit_ranks):
-    """gamma: the median of the blend cost the compositor runs measured (cost_s_per_pixel); mu
-    (seconds_per_pixel_copied): the least-squares fit of the simulated to the measured
-    compositing (composite_s_max) over the runs at P = fit_ranks, every compositor. The
-    simulated time is affine in mu within a schedule (the same endpoint stays the slowest), so
-    two simulations a run give the line. The other P are left to check the model."""
+def measured_costs(exe, image, entries, out_dir, path):
+    """gamma and mu of the local model as brickray measured them on this machine at start-up:
+    the median over the compositor runs of cost_s_per_pixel (blend) and of the mu that auto's
+    reason names (a pixel encoded or copied). Nothing is fitted to the compositing times, so the
+    report's comparison of simulated against measured compositing is a test of the model."""
     net = json.load(open(path))
-    runs = []
+    gammas, mus = [], []
     for e in entries:
-        if e["group"] == "compositors" and e["status"] == "ok" and not e["name"].endswith("auto"):
+        if e["group"] == "compositors" and e["status"] == "ok":
             j = json.load(open(os.path.join(out_dir, e["stats"])))
-            runs.append((e["ranks"], e["name"].split()[1], j))
-    if not runs:
-        return net
-    net["seconds_per_pixel"] = statistics.median(j["cost_s_per_pixel"] for *_, j in runs)
-    f = active_fractions(entries, out_dir)
-    probe = 1e-9
-    xs, ys, ms = [], [], []
-    for P, c, j in runs:
-        if P not in fit_ranks or P not in f:
-            continue
-        t = []
-        for mu in (0.0, probe):
-            net["seconds_per_pixel_copied"] = mu
-            with open(path, "w") as fh:
-                json.dump(net, fh, indent=1)
-            t.append(simulate(exe, P, image, c, f[P], path))
-        xs.append((t[1] - t[0]) / probe)  # seconds per unit of mu
-        ys.append(j["composite_s_max"] - t[0])
-        ms.append(j["composite_s_max"])
-    # Relative least squares: minimise the sum of ((t0 + mu x) / m - 1)^2 over the runs.
-    num = sum(x * y / m**2 for x, y, m in zip(xs, ys, ms))
-    den = sum(x * x / m**2 for x, m in zip(xs, ms))
-    mu = max(num / den, 0.0) if den > 0 else 0.0
-    net["seconds_per_pixel_copied"] = mu
+            gammas.append(j["cost_s_per_pixel"])
+            m = re.search(r"mu ([0-9.e+-]+) Mpx/s", j.get("compositor_reason", ""))
+            if m and float(m[1]) > 0:
+                mus.append(1e-6 / float(m[1]))
+    if gammas:
+        net["seconds_per_pixel"] = statistics.median(gammas)
+    if mus:
+        net["seconds_per_pixel_copied"] = statistics.median(mus)
     net["about"] = (f"Calibrated by scripts/evaluate from this machine's runs: alpha "
                     f"{net['alpha_s'] * 1e6:.3g} us and beta {net['bytes_per_s'] / 1e9:.3g} GB/s from "
-                    "the plain MPI ping-pong (8 B; 1 MiB), gamma the median blend cost the "
-                    f"compositors measured ({net['seconds_per_pixel'] * 1e9:.3g} ns a pixel), mu "
-                    f"({mu * 1e9:.3g} ns a pixel copied) fitted to the measured compositing at P = "
-                    f"{', '.join(map(str, fit_ranks))}; the memory system from bench/networks/local.json.")
+                    "the plain MPI ping-pong (8 B; 1 MiB, least of three medians), gamma "
+                    f"({net['seconds_per_pixel'] * 1e9:.3g} ns a pixel blended) and mu "
+                    f"({net.get('seconds_per_pixel_copied', 0) * 1e9:.3g} ns a pixel copied) the "
+                    "medians of what the compositors measured at start-up; the memory system as in "
+                    "bench/networks/local.json.")
     with open(path, "w") as fh:
         json.dump(net, fh, indent=1)
     return net
@@ -226,7 +210,7 @@ def simulations(exe, p, entries, out_dir, nets_dir, progress):
                      for c in COMPOSITORS}
         progress.say(f"simulated {net}, P = {p['sim_ranks'][0]}..{p['sim_ranks'][-1]}")
     local = os.path.join(out_dir, "local-calibrated.json")
-    fit_copy_cost(exe, image, entries, out_dir, local, p["comp_ranks"][:1])
+    measured_costs(exe, image, entries, out_dir, local)
     f = active_fractions(entries, out_dir)
     sims["local"] = {c: {P: simulate(exe, P, image, c, f[P], local) for P in sorted(f)}
                      for c in COMPOSITORS}

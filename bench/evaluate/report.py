@@ -173,8 +173,9 @@ def compositors_section(R, md, cap, sims):
            "Measured: `composite_s_max` (the busiest rank's compositing after the wait: its own bricks, "
            "then the compositor, mean over frames). Cost model: `composite_predicted_s` (auto's model, "
            "on the costs this run measured). Simulated: `brickray simulate` on the local model "
-           "calibrated from the ping-pong (`local-calibrated.json`), at the active fraction auto "
-           "measured at that P.", "",
+           "calibrated here (`local-calibrated.json`: alpha and beta from the ping-pong, gamma and mu "
+           "the compositors' start-up measurements; nothing fitted to these times), at the active "
+           "fraction auto measured at that P.", "",
            "| P | compositor | measured (ms) | cost model (ms) | model / measured | simulated (ms) | "
            "simulated / measured | wait (ms) | sent, busiest rank (MiB) | alpha (us) | beta (GB/s) |",
            "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -299,12 +300,10 @@ def targets_section(R, md, sp, one, checks, auto, pp):
         md.append(f"| cost model within 20% of measured compositing, every compositor, P ∈ {{2, 3, 4}} | "
                   f"{len(cm) - len(bad)} of {len(cm)} within (predicted/measured "
                   f"{min(r for *_, r in cm):.2f}–{max(r for *_, r in cm):.2f}) | {verdict(not bad)} |")
-    fit = R.meta["plan"]["comp_ranks"][:1]
-    sm = [(P, c, s / m) for P, c, m, _, s in checks
-          if s is not None and P <= 8 and c != "auto" and (P not in fit or len(R.meta["plan"]["comp_ranks"]) == 1)]
+    sm = [(P, c, s / m) for P, c, m, _, s in checks if s is not None and P <= 8 and c != "auto"]
     if sm:
         bad = [r for *_, r in sm if abs(r - 1) > 0.2]
-        md.append(f"| simulator (mu fitted at P = {fit[0]}) within 20% of measured compositing at the other P ≤ 8 | "
+        md.append(f"| simulator (local model calibrated here) within 20% of measured compositing, P ≤ 8 | "
                   f"{len(sm) - len(bad)} of {len(sm)} "
                   f"within (simulated/measured {min(r for *_, r in sm):.2f}–{max(r for *_, r in sm):.2f}) | "
                   f"{verdict(not bad)} |")
