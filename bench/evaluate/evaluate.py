@@ -28,8 +28,8 @@ def plan(mode, cores):
                ranks=[1, 2, 4, 8], comp_ranks=[2, 3, 4, 8],
                sim_ranks=[2, 4, 8, 16, 28, 32, 64, 128, 256, 1024, 4096, 32768])
     if mode == "quick":
-        return dict(big, comp_ranks=[2, 3, 4], frames=6, weak_frames=2, comp_frames=5, reps=1,
-                    pingpong=20)
+        return dict(big, comp_ranks=[2, 3, 4], frames=6, weak_frames=2, comp_frames=5,
+                    baseline_frames=2, reps=1, pingpong=20)
     if mode == "full":
         return dict(big, frames=36, weak_frames=12, comp_frames=12, reps=3, pingpong=100)
     return dict(volume="builtin:marschner-lobb:32", image=(96, 88), weak_base=64, ranks=[1, 2],
@@ -44,7 +44,7 @@ def configurations(p, cores):
     # Figure 11/12/16: brickray one rank x every core against the baselines one rank a core.
     runs.append(("renderers", "brickray", "brickray", 1, cores, (w, h), p["frames"], []))
     for b in BASELINES:
-        runs.append(("renderers", b, b, cores, 1, (w, h), p["frames"], []))
+        runs.append(("renderers", b, b, cores, 1, (w, h), p.get("baseline_frames", p["frames"]), []))
     # Strong scaling (figures 11, 13, 14): ranks x threads at the fixed image.
     for P in p["ranks"]:
         runs.append(("strong", f"{P}x1", "brickray", P, 1, (w, h), p["frames"], []))

@@ -119,19 +119,20 @@ NetworkModel parseNetwork(const std::string& text, const std::string& source) {
   return m;
 }
 
-// This machine (2 cores, one node). alpha and beta: the plain MPI ping-pong between two ranks
-// on shared memory that issue 11 reports (0.4 us; 2.2-3.3 GB/s for 256 KiB-4 MiB messages, the
-// lower end taken). gamma: 2 ns a pixel, an assumed single-thread float32 `over` rate (four
-// fused multiply-adds and a 16-byte load and store a pixel), not yet measured. The memory
-// system: 6 GB/s for all copies together, an assumption (two cores copying at ~3 GB/s each).
+// This machine (2 cores, one node), as bench/networks/local.json (calibrated by scripts/evaluate
+// --quick): alpha and beta from the plain MPI ping-pong between two ranks on shared memory
+// (0.99 us; 7.2 GB/s at 1 MiB), gamma (1.45 ns a pixel blended) and mu (1.72 ns a pixel encoded
+// or copied) the compositors' own start-up measurements on 4 MiB regions. The memory system,
+// 14.4 GB/s for all copies together (two cores copying at beta each), is an assumption.
 NetworkModel localNetwork() {
   NetworkModel m;
   m.name = "local";
   m.topology = Topology::SharedMemory;
-  m.alpha = 0.4e-6;
-  m.bytesPerSecond = 2.2e9;
-  m.secondsPerPixel = 2e-9;
-  m.memoryBytesPerSecond = 6e9;
+  m.alpha = 0.99e-6;
+  m.bytesPerSecond = 7.2e9;
+  m.secondsPerPixel = 1.45e-9;
+  m.secondsPerPixelCopied = 1.72e-9;
+  m.memoryBytesPerSecond = 14.4e9;
   return m;
 }
 
