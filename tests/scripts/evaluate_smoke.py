@@ -56,8 +56,16 @@ def problems(out):
             bad.append(f"plot {p} is missing or not a PNG of at least 300x200 ({size})")
     rows = {l.split("|")[2].strip(" `"): l for l in md.splitlines() if l.startswith("| ") and "`runs/" in l}
     ok = [e for e in meta["runs"] if e["status"] == "ok"]
-    if len(ok) < 14:  # all but the baselines, which a build may not have yet
-        bad.append(f"only {len(ok)} runs succeeded")
+    if len(ok) != len(meta["runs"]) or len(ok) < 16:  # the baselines included
+        bad.append(f"{len(ok)} of {len(meta['runs'])} runs succeeded: "
+                   + ", ".join(f"{e['name']} {e['status']}" for e in meta["runs"] if e["status"] != "ok"))
+    # The speed-up table is the ratio of the stats' frame rates.
+    rs = {e["name"]: json.load(open(os.path.join(out, e["stats"]))) for e in ok if e["group"] == "renderers"}
+    for b in ("sort-middle", "slivr"):
+        if b in rs and "brickray" in rs:
+            x = rs["brickray"]["fps"] / rs[b]["fps"]
+            if not re.search(rf"^\| {b} \| [0-9.]+ \| [0-9.]+ \| {x:.2f}x \|", md, re.M):
+                bad.append(f"the speed-up over {b} ({x:.2f}x) is not in the table")
     for e in ok:
         j = json.load(open(os.path.join(out, e["stats"])))
         row = rows.get(e["stats"], "")
