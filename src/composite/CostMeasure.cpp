@@ -31,6 +31,31 @@ CommCosts measureCosts(Communicator& comm) {
   const int r = comm.rank(), partner = r ^ 1;
   const uint64_t sentBefore = comm.bytesSent();
   double v[4] = {0, 0, 0, 0};  // alpha, seconds per byte, per blended pixel, per copied pixel
+  // gamma and mu on an all-active 1024x256 region (4 MiB, the size of a compositing frame, so
+  // out of the caches as in a frame; a 128x128 region, as this used to take, measured the
+  // caches): blend a frame as the executor does (decode plus `over`), and the copies beside the
+  // wire (encode a frame, copy a region into a buffer). Each the median of 5 after a warm-up.
+  // Every rank measures these first, together: a rank without a partner that blended while the
+  // pairs ping-pong would take a core from them (P = 3 on 2 cores measured beta 0).
+  PartialImage a, b;
+  a.reset({0, 0, 1024, 256});
+  b.reset(a.rect);
+  std::fill(b.rgba.begin(), b.rgba.end(), 0.25f);
+  Bytes frame = encodeSparse(b, b.rect);
+  const double pixels = double(a.rect.area());
+  auto perPixel = [&](auto&& op) {
+    std::vector<double> t;
+    for (int i = 0; i < 6; ++i) {
+      auto t0 = Clock::now();
+      op();
+      if (i > 0) t.push_back(secondsSince(t0) / pixels);
+    }
+    return median(t);
+  };
+  v[2] = perPixel([&] { blendSparse(frame, a.rect, viewOf(a), false); });
+  const double encode = perPixel([&] { frame = encodeSparse(b, b.rect, std::move(frame)); });
+  const double copy = perPixel([&] { copyPixels(b, viewOf(a), a.rect); });
+  v[3] = 0.5 * (encode + copy);
   if (partner < comm.size()) {
     auto oneWay = [&](size_t bytes, int reps) {
       Bytes msg(bytes);
@@ -53,31 +78,10 @@ CommCosts measureCosts(Communicator& comm) {
     const double small = oneWay(8, 21);
     const double big = oneWay(kBig, 11);
     v[0] = small;
-    v[1] = std::max(0.0, big - small) / double(kBig);
+    // Where a descheduled round trip set the small median (a scheduling quantum, milliseconds),
+    // big - small says nothing; the big message's own time still bounds the bandwidth.
+    v[1] = (big > 2 * small ? big - small : big) / double(kBig);
   }
-  // gamma and mu on an all-active 1024x256 region (4 MiB, the size of a compositing frame, so
-  // out of the caches as in a frame; a 128x128 region, as this used to take, measured the
-  // caches): blend a frame as the executor does (decode plus `over`), and the copies beside the
-  // wire (encode a frame, copy a region into a buffer). Each the median of 5 after a warm-up.
-  PartialImage a, b;
-  a.reset({0, 0, 1024, 256});
-  b.reset(a.rect);
-  std::fill(b.rgba.begin(), b.rgba.end(), 0.25f);
-  Bytes frame = encodeSparse(b, b.rect);
-  const double pixels = double(a.rect.area());
-  auto perPixel = [&](auto&& op) {
-    std::vector<double> t;
-    for (int i = 0; i < 6; ++i) {
-      auto t0 = Clock::now();
-      op();
-      if (i > 0) t.push_back(secondsSince(t0) / pixels);
-    }
-    return median(t);
-  };
-  v[2] = perPixel([&] { blendSparse(frame, a.rect, viewOf(a), false); });
-  const double encode = perPixel([&] { frame = encodeSparse(b, b.rect, std::move(frame)); });
-  const double copy = perPixel([&] { copyPixels(b, viewOf(a), a.rect); });
-  v[3] = 0.5 * (encode + copy);
   comm.allreduceMax(v, 4);
   comm.flush();
   comm.discountBytesSent(comm.bytesSent() - sentBefore);
