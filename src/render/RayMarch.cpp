@@ -1,7 +1,8 @@
 // The sampling kernel: trilinear reconstruction, classification by the 1024-entry table,
 // optional gradient shading and front-to-back blending, on the global sampling lattice.
-// One ray at a time, SIMD across consecutive samples of that ray; empty macrocells are
-// skipped by jumping to the next lattice point past them, which never changes a sample.
+// SIMD across rays: a packet holds one ray per lane (neighbouring pixels), each lane on its own
+// ray's lattice; empty macrocells are left out of each ray's active intervals (RayIntervals.h),
+// whose ends are lattice points, so skipping never changes a sample.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "render/RayMarch.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -9,8 +10,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <vector>
 
+#include "render/RayIntervals.h"
 #include "render/RayMarch.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -121,24 +125,16 @@ HWY_INLINE V Sample(D d, const MarchParams& p, V x, V y, V z) {
   return hn::MulAdd(f[2], hn::Sub(c1, c0), c0);
 }
 
-// Classified samples of a run along one ray: premultiplied colour and 1 - alpha per sample.
-struct Run {
-  static constexpr size_t kMax = 2 * 64;  // two vectors of the widest target
-  HWY_ALIGN float r[kMax], g[kMax], b[kMax], clear[kMax];
+// A classified sample per lane: premultiplied colour and 1 - alpha.
+template <class V>
+struct Classified {
+  V r, g, b, clear;
 };
 
-// Classifies samples k0 .. k0+Lanes-1 of one ray into run slots [at, at + Lanes).
-template <typename T, bool kShade, class D>
-HWY_INLINE void Classify(D d, const MarchParams& p, int64_t k0, double phi, const float ax[3],
-                         const float bx[3], const float lightDir[3], Run& run, size_t at) {
-  using V = hn::Vec<D>;
+// Classifies the samples at value-index coordinates (x, y, z), one per lane.
+template <typename T, bool kShade, class D, class V = hn::Vec<D>>
+HWY_INLINE Classified<V> Classify(D d, const MarchParams& p, V x, V y, V z, const V light[3]) {
   const hn::RebindToSigned<D> di;
-  const float dtf = float(p.dt);
-  V t = hn::Mul(hn::Add(hn::Add(hn::Iota(d, 0.0f), hn::Set(d, float(k0))), hn::Set(d, float(phi))),
-                hn::Set(d, dtf));
-  V x = hn::MulAdd(t, hn::Set(d, bx[0]), hn::Set(d, ax[0]));
-  V y = hn::MulAdd(t, hn::Set(d, bx[1]), hn::Set(d, ax[1]));
-  V z = hn::MulAdd(t, hn::Set(d, bx[2]), hn::Set(d, ax[2]));
   V v = Sample<T>(d, p, x, y, z);
   V u = hn::MulAdd(v, hn::Set(d, p.uScale), hn::Set(d, p.uBias));
   u = hn::Min(hn::Max(u, hn::Zero(d)), hn::Set(d, 1.0f));
@@ -186,41 +182,12 @@ HWY_INLINE void Classify(D d, const MarchParams& p, int64_t k0, double phi, cons
     V len2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
     auto flat = hn::Le(len2, hn::Set(d, 1e-20f));
     V inv = hn::Div(one, hn::Sqrt(hn::Max(len2, hn::Set(d, 1e-20f))));
-    V ndl = hn::Mul(
-        hn::MulAdd(gx, hn::Set(d, lightDir[0]),
-                   hn::MulAdd(gy, hn::Set(d, lightDir[1]), hn::Mul(gz, hn::Set(d, lightDir[2])))),
-        inv);
+    V ndl = hn::Mul(hn::MulAdd(gx, light[0], hn::MulAdd(gy, light[1], hn::Mul(gz, light[2]))), inv);
     ndl = hn::IfThenElse(flat, one, hn::Abs(ndl));
     V lit = hn::MulAdd(hn::Set(d, p.diffuse), ndl, hn::Set(d, p.ambient));
     for (int c = 0; c < 3; ++c) ch[c] = hn::Mul(ch[c], lit);
   }
-  hn::Store(ch[0], d, run.r + at);
-  hn::Store(ch[1], d, run.g + at);
-  hn::Store(ch[2], d, run.b + at);
-  hn::Store(hn::Sub(hn::Set(d, 1.0f), ch[3]), d, run.clear + at);
-}
-
-// Front-to-back blending of run slots [0, n) into the ray's colour C and transmittance T
-// (A = 1 - T): C += T c, T *= (1 - a). Carrying T keeps one multiply per sample on the serial
-// chain. Returns false once the ray is terminated (T <= 1 - ert).
-HWY_INLINE bool Blend(const Run& run, size_t n, float tEnd, float rgbT[4], uint64_t& samples) {
-  float R = rgbT[0], G = rgbT[1], B = rgbT[2], T = rgbT[3];
-  size_t i = 0;
-  bool alive = true;
-  for (; i < n; ++i) {
-    R += T * run.r[i];
-    G += T * run.g[i];
-    B += T * run.b[i];
-    T *= run.clear[i];
-    if (T <= tEnd) {
-      alive = false;
-      ++i;
-      break;
-    }
-  }
-  samples += i;
-  rgbT[0] = R, rgbT[1] = G, rgbT[2] = B, rgbT[3] = T;
-  return alive;
+  return {ch[0], ch[1], ch[2], hn::Sub(hn::Set(d, 1.0f), ch[3])};
 }
 
 // Lattice offset phi in [0, 1) per pixel when jitter is on (a deterministic integer hash).
@@ -251,86 +218,172 @@ inline bool Slab(const Ray& r, const double lo[3], const double hi[3], double& t
   return t0 < t1;
 }
 
-template <typename T, bool kShade, class D>
-void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
-  const Camera& cam = *p.camera;
-  const size_t lanes = hn::Lanes(d);
-  // With termination off, stop only once T is exactly 0: nothing after it can contribute.
-  const float tEnd = p.ert >= 1.0f ? 0.0f : 1.0f - p.ert;
-  Run run;
-  const int M = p.mcCells;
-  for (int py = tile.y0; py < tile.y1; ++py)
-    for (int px = tile.x0; px < tile.x1; ++px) {
-      Ray r = cam.ray(px + 0.5, py + 0.5);
-      double t0, t1;
-      if (!Slab(r, p.boxLo, p.boxHi, t0, t1)) continue;
-      ++st.rays;
-      double phi = p.jitter ? PixelPhase(px, py) : 0.0;
-      if (p.localLattice) phi = t0 / p.dt - std::floor(t0 / p.dt);
-      // Samples t_k = (k + phi) dt with t0 <= t_k < t1, by the same integer rule in every brick.
-      int64_t k = int64_t(std::ceil(t0 / p.dt - phi));
-      const int64_t kEnd = int64_t(std::ceil(t1 / p.dt - phi));
-      float ax[3], bx[3];
-      for (int a = 0; a < 3; ++a) {
-        ax[a] = float((r.o[a] - p.valueOrigin[a]) * p.invSpacing[a]);
-        bx[a] = float(r.d[a] * p.invSpacing[a]);
-      }
-      float light[3] = {float(-r.d.x), float(-r.d.y), float(-r.d.z)};
-      float rgbT[4] = {0, 0, 0, 1};
-      while (k < kEnd) {
-        if (p.active) {
-          // Which macrocell holds sample k? (Split-cell coordinates: nodal cells start at
-          // values, zonal cells half a value before them.)
-          double t = (double(k) + phi) * p.dt;
-          int64_t m[3];
-          for (int a = 0; a < 3; ++a) {
-            double w = r.o[a] + t * r.d[a];
-            int64_t c = int64_t(std::floor((w - p.cellLo[a]) / p.spacing[a]));
-            c = std::clamp(c, p.ownedLo[a], p.ownedHi[a] - 1);
-            m[a] = (c - p.ownedLo[a]) / M;
-          }
-          size_t mi = size_t((m[2] * p.mcCount[1] + m[1]) * p.mcCount[0] + m[0]);
-          if (!p.active[mi]) {
-            // Leave the macrocell: next lattice point at or after its exit.
-            double lo[3], hi[3];
-            for (int a = 0; a < 3; ++a) {
-              int64_t c0 = p.ownedLo[a] + m[a] * M, c1 = std::min(c0 + M, p.ownedHi[a]);
-              lo[a] = p.cellLo[a] + double(c0) * p.spacing[a];
-              hi[a] = p.cellLo[a] + double(c1) * p.spacing[a];
-            }
-            double texit = t1;
-            for (int a = 0; a < 3; ++a) {
-              if (r.d[a] > 0)
-                texit = std::min(texit, (hi[a] - r.o[a]) / r.d[a]);
-              else if (r.d[a] < 0)
-                texit = std::min(texit, (lo[a] - r.o[a]) / r.d[a]);
-            }
-            int64_t kn = int64_t(std::ceil(texit / p.dt - phi));
-            k = std::max(k + 1, kn);
-            continue;
-          }
-        }
-        // Two vectors of samples before blending, so their gathers overlap.
-        size_t n = size_t(std::min<int64_t>(int64_t(2 * lanes), kEnd - k));
-        Classify<T, kShade>(d, p, k, phi, ax, bx, light, run, 0);
-        if (n > lanes)
-          Classify<T, kShade>(d, p, k + int64_t(lanes), phi, ax, bx, light, run, lanes);
-        if (!Blend(run, n, tEnd, rgbT, st.samples)) break;
-        k += int64_t(n);
-      }
-      float* o = out.pixel(px, py);
-      o[0] = rgbT[0], o[1] = rgbT[1], o[2] = rgbT[2], o[3] = 1.0f - rgbT[3];
-    }
+// The packet's rays between events, one per lane, in structure-of-arrays form: the sampling loop
+// holds these in vectors and touches memory only when a lane's ray starts, changes interval or
+// ends. Sample k of lane i is at value-index coordinates o + k s (k in float: exact below 2^24).
+template <size_t N>
+struct Packet {
+  HWY_ALIGN float ox[N], oy[N], oz[N], sx[N], sy[N], sz[N];
+  HWY_ALIGN float lx[N], ly[N], lz[N];  // headlight: towards the eye, -ray direction
+  HWY_ALIGN float k[N], kEnd[N];        // next sample, end of the current interval
+  HWY_ALIGN float r[N], g[N], b[N], tr[N];
+  int px[N], py[N];       // px < 0: the lane holds no ray
+  MacrocellWalk walk[N];  // the lane's further intervals
+};
+
+// Pixels of a tile in packet order: PW x PH blocks, row by row, lanes row-major inside a block.
+struct PixelOrder {
+  Rect tile;
+  int pw, ph;
+  int64_t at = 0, count;
+  PixelOrder(const Rect& t, int w, int h) : tile(t), pw(w), ph(h) {
+    const int64_t bw = (t.width() + w - 1) / w, bh = (t.height() + h - 1) / h;
+    count = t.empty() ? 0 : bw * bh * w * h;
+  }
+  // The next position; false at the end. (x, y) may lie outside the tile (a hole).
+  bool next(int& x, int& y) {
+    if (at >= count) return false;
+    const int64_t per = int64_t(pw) * ph, blocksX = (tile.width() + pw - 1) / pw;
+    const int64_t blk = at / per, lane = at % per;
+    x = tile.x0 + int((blk % blocksX) * pw + lane % pw);
+    y = tile.y0 + int((blk / blocksX) * ph + lane / pw);
+    ++at;
+    return true;
+  }
+};
+
+template <size_t N>
+void StartLane(const MarchParams& p, Packet<N>& P, size_t i, int px, int py) {
+  P.px[i] = -1;
+  P.k[i] = P.kEnd[i] = 0;
+  P.ox[i] = P.oy[i] = P.oz[i] = P.sx[i] = P.sy[i] = P.sz[i] = 0;
+  const Ray r = p.camera->ray(px + 0.5, py + 0.5);
+  double t0, t1;
+  if (!Slab(r, p.boxLo, p.boxHi, t0, t1)) return;
+  double phi = p.jitter ? PixelPhase(px, py) : 0.0;
+  if (p.localLattice) phi = t0 / p.dt - std::floor(t0 / p.dt);
+  P.walk[i].start(p, r, t0, t1, phi);
+  P.px[i] = px, P.py[i] = py;
+  P.r[i] = P.g[i] = P.b[i] = 0, P.tr[i] = 1;
+  LatticeInterval iv;
+  if (P.walk[i].next(iv)) P.k[i] = float(iv.k0), P.kEnd[i] = float(iv.k1);
+  const double pd = phi * p.dt;
+  float* o[3] = {P.ox, P.oy, P.oz};
+  float* s[3] = {P.sx, P.sy, P.sz};
+  for (int a = 0; a < 3; ++a) {
+    o[a][i] = float((r.o[a] + pd * r.d[a] - p.valueOrigin[a]) * p.invSpacing[a]);
+    s[a][i] = float(r.d[a] * p.dt * p.invSpacing[a]);
+  }
+  P.lx[i] = float(-r.d.x), P.ly[i] = float(-r.d.y), P.lz[i] = float(-r.d.z);
 }
 
+template <size_t N>
+void FinishLane(Packet<N>& P, size_t i, PartialImage& out) {
+  float* o = out.pixel(P.px[i], P.py[i]);
+  o[0] = P.r[i], o[1] = P.g[i], o[2] = P.b[i], o[3] = 1.0f - P.tr[i];
+  P.px[i] = -1;
+  P.k[i] = P.kEnd[i] = 0;
+}
+
+// Marches the tile's rays in packets of neighbouring pixels, one ray per lane, each lane on its
+// own ray's lattice. A lane whose interval ends moves to its ray's next interval; a lane whose
+// ray ends waits for the packet's other lanes (kRefill: takes the tile's next ray at once).
+template <typename T, bool kShade, bool kRefill, class D>
+void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
+  using V = hn::Vec<D>;
+  constexpr size_t N = hn::MaxLanes(d);
+  constexpr int PW = N >= 16 ? 4 : (N >= 4 ? 2 : 1), PH = int(N) / PW;
+  static_assert(PW * PH == int(N), "packets are PW x PH pixels");
+  // With termination off, stop only once T is exactly 0: nothing after it can contribute.
+  const float tEnd = p.ert >= 1.0f ? 0.0f : 1.0f - p.ert;
+  Packet<N> P{};
+  PixelOrder order(tile, PW, PH);
+  int x, y;
+  auto take = [&](size_t i) {  // the lane's next ray: false when the tile has none left
+    while (order.next(x, y)) {
+      P.px[i] = -1;
+      P.k[i] = P.kEnd[i] = 0;
+      if (x < tile.x1 && y < tile.y1) {
+        StartLane(p, P, i, x, y);
+        if (P.px[i] >= 0) {
+          ++st.rays;
+          if (P.k[i] < P.kEnd[i]) return true;
+          FinishLane(P, i, out);  // met the box, but no sample to take
+        }
+      }
+      if (!kRefill) return true;  // a hole in the packet
+    }
+    P.px[i] = -1;
+    P.k[i] = P.kEnd[i] = 0;
+    return false;
+  };
+  bool more = true;
+  for (size_t i = 0; i < N; ++i) more = take(i) && more;
+  const V one = hn::Set(d, 1.0f), tEndV = hn::Set(d, tEnd);
+  for (;;) {
+    V ox = hn::Load(d, P.ox), oy = hn::Load(d, P.oy), oz = hn::Load(d, P.oz);
+    V sx = hn::Load(d, P.sx), sy = hn::Load(d, P.sy), sz = hn::Load(d, P.sz);
+    V k = hn::Load(d, P.k), kEnd = hn::Load(d, P.kEnd);
+    V R = hn::Load(d, P.r), G = hn::Load(d, P.g), B = hn::Load(d, P.b), Tr = hn::Load(d, P.tr);
+    V light[3] = {hn::Load(d, P.lx), hn::Load(d, P.ly), hn::Load(d, P.lz)};
+    auto live = hn::And(hn::Lt(k, kEnd), hn::Gt(Tr, tEndV));
+    uint64_t samples = 0;
+    while (!hn::AllFalse(d, live)) {
+      const V x = hn::MulAdd(k, sx, ox), y = hn::MulAdd(k, sy, oy), z = hn::MulAdd(k, sz, oz);
+      const Classified<V> c = Classify<T, kShade>(d, p, x, y, z, light);
+      R = hn::IfThenElse(live, hn::MulAdd(Tr, c.r, R), R);
+      G = hn::IfThenElse(live, hn::MulAdd(Tr, c.g, G), G);
+      B = hn::IfThenElse(live, hn::MulAdd(Tr, c.b, B), B);
+      Tr = hn::IfThenElse(live, hn::Mul(Tr, c.clear), Tr);
+      samples += hn::CountTrue(d, live);
+      k = hn::Add(k, one);
+      const auto still = hn::And(hn::Lt(k, kEnd), hn::Gt(Tr, tEndV));
+      if (!hn::AllFalse(d, hn::AndNot(still, live))) {
+        live = still;
+        break;  // a lane's interval or ray ended
+      }
+      live = still;
+    }
+    st.samples += samples;
+    hn::Store(k, d, P.k);
+    hn::Store(R, d, P.r), hn::Store(G, d, P.g), hn::Store(B, d, P.b), hn::Store(Tr, d, P.tr);
+    bool anyLive = false;
+    for (size_t i = 0; i < N; ++i) {
+      if (P.px[i] < 0 || (P.k[i] < P.kEnd[i] && P.tr[i] > tEnd)) {
+        anyLive = anyLive || P.px[i] >= 0;
+        continue;
+      }
+      LatticeInterval n;
+      if (P.tr[i] > tEnd && P.walk[i].next(n)) {
+        P.k[i] = float(n.k0), P.kEnd[i] = float(n.k1);
+        anyLive = true;
+        continue;
+      }
+      if (!kRefill) continue;  // the lane waits, its ray done, for the packet's others
+      FinishLane(P, i, out);
+      if (more) more = take(i);
+      anyLive = anyLive || P.px[i] >= 0;
+    }
+    if (anyLive) continue;
+    if (!kRefill) {
+      for (size_t i = 0; i < N; ++i)
+        if (P.px[i] >= 0) FinishLane(P, i, out);
+      if (!more) return;
+      more = true;
+      for (size_t i = 0; i < N; ++i) more = take(i) && more;
+      continue;
+    }
+    if (!more) return;
+  }
+}
 template <class D>
 void Dispatch(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   visitScalarType(p.type, [&](auto value) {
     using T = decltype(value);
     if (p.shade)
-      MarchTileT<T, true>(d, p, tile, out, st);
+      MarchTileT<T, true, true>(d, p, tile, out, st);
     else
-      MarchTileT<T, false>(d, p, tile, out, st);
+      MarchTileT<T, false, true>(d, p, tile, out, st);
   });
 }
 
