@@ -287,8 +287,9 @@ void FinishLane(Packet<N>& P, size_t i, PartialImage& out) {
 
 // Marches the tile's rays in packets of neighbouring pixels, one ray per lane, each lane on its
 // own ray's lattice. A lane whose interval ends moves to its ray's next interval; a lane whose
-// ray ends waits for the packet's other lanes (kRefill: takes the tile's next ray at once).
-template <typename T, bool kShade, bool kRefill, class D>
+// ray ends takes the tile's next ray at once (refill: +5% over waiting for the packet's others,
+// docs/perf.md).
+template <typename T, bool kShade, class D>
 void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   using V = hn::Vec<D>;
   constexpr size_t N = hn::MaxLanes(d);
@@ -311,7 +312,6 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
           FinishLane(P, i, out);  // met the box, but no sample to take
         }
       }
-      if (!kRefill) return true;  // a hole in the packet
     }
     P.px[i] = -1;
     P.k[i] = P.kEnd[i] = 0;
@@ -359,20 +359,11 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
         anyLive = true;
         continue;
       }
-      if (!kRefill) continue;  // the lane waits, its ray done, for the packet's others
       FinishLane(P, i, out);
       if (more) more = take(i);
       anyLive = anyLive || P.px[i] >= 0;
     }
     if (anyLive) continue;
-    if (!kRefill) {
-      for (size_t i = 0; i < N; ++i)
-        if (P.px[i] >= 0) FinishLane(P, i, out);
-      if (!more) return;
-      more = true;
-      for (size_t i = 0; i < N; ++i) more = take(i) && more;
-      continue;
-    }
     if (!more) return;
   }
 }
@@ -381,9 +372,9 @@ void Dispatch(D d, const MarchParams& p, const Rect& tile, PartialImage& out, Ma
   visitScalarType(p.type, [&](auto value) {
     using T = decltype(value);
     if (p.shade)
-      MarchTileT<T, true, true>(d, p, tile, out, st);
+      MarchTileT<T, true>(d, p, tile, out, st);
     else
-      MarchTileT<T, false, true>(d, p, tile, out, st);
+      MarchTileT<T, false>(d, p, tile, out, st);
   });
 }
 
