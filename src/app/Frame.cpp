@@ -7,10 +7,12 @@
 #include <iostream>
 
 #include "composite/LocalComposite.h"
+#include "composite/Schedule.h"
 #include "core/Clock.h"
 #include "core/Error.h"
 #include "deliver/StatsFile.h"
 #include "app/MemoryCheck.h"
+#include "app/OpacityExchange.h"
 #include "app/Progress.h"
 #include "app/Verdict.h"
 #include "render/Raycaster.h"
@@ -18,9 +20,12 @@
 namespace br {
 namespace {
 // The kernel indexes a brick with 32-bit offsets: split further until every brick fits.
-Decomposition decompose(const VolumeInfo& info, int ranks, int count, int ghost) {
+Decomposition decompose(const VolumeInfo& info, int ranks, int count, int ghost,
+                        BrickAssignment assignment) {
+  if (count < 1) count = defaultBricksPerRank(ranks);
   for (;;) {
-    Decomposition d = kdDecompose(info, ranks, count);
+    Decomposition d = assignment == BrickAssignment::Spread ? spreadDecompose(info, ranks, count)
+                                                            : kdDecompose(info, ranks, count);
     bool fits = std::all_of(d.bricks.begin(), d.bricks.end(), [&](const Box3i& b) {
       return storedBox(info, b, ghost).count() * int64_t(scalarSize(info.type)) <
              (int64_t(1) << 31) - 64;
@@ -30,6 +35,10 @@ Decomposition decompose(const VolumeInfo& info, int ranks, int count, int ghost)
   }
 }
 }  // namespace
+
+int defaultBricksPerRank(int ranks) {
+  return ranks > 1 ? 4 : 1;
+}
 
 Scene loadScene(const SceneOptions& o, Communicator& comm) {
   auto t0 = Clock::now();
@@ -52,6 +61,7 @@ Scene loadScene(const SceneOptions& o, Communicator& comm) {
 Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
   Scene s;
   s.input = o.input;
+  s.opacityExchange = o.opacityExchange;
   s.format = src.formatName();
   s.info = src.info();
   for (int a = 0; a < 3; ++a) {
@@ -63,7 +73,7 @@ Scene loadScene(VolumeSource& src, const SceneOptions& o, Communicator& comm) {
   agree(comm, [&] {
     s.transfer = buildTransferFunction(o.transfer);
     // Every rank computes the same decomposition and takes its own bricks.
-    s.decomposition = decompose(s.info, comm.size(), o.bricksPerRank, o.ghost);
+    s.decomposition = decompose(s.info, comm.size(), o.bricksPerRank, o.ghost, o.assignment);
   });
   s.rank = comm.rank();
   s.ranks = comm.size();
@@ -138,13 +148,24 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   Camera cam(view, width, height);
   std::vector<int> order = visibilityOrder(s.decomposition, s.info, cam);
   const bool distributed = comm.size() > 1;
-  std::vector<int> ranksInOrder;
-  std::vector<Rect> rankRects;
+  // Every brick's rectangle, and the runs of the order one rank holds (the compositors'
+  // positions, design.md §5), the same on every rank.
+  std::vector<Rect> brickRects;
+  for (const Box3i& box : s.decomposition.bricks)
+    brickRects.push_back(screenRect(cellsToWorld(s.info, box), cam));
+  std::vector<Fragment> fragments;
+  std::vector<int> owners;
+  std::vector<Rect> fragmentRects;
   if (distributed) {
-    ranksInOrder = rankOrder(s.decomposition, order);
-    for (const Box3i& box : s.decomposition.rankBoxes)
-      rankRects.push_back(screenRect(cellsToWorld(s.info, box), cam));
+    fragments = fragmentsInOrder(s.decomposition, order);
+    for (const Fragment& fr : fragments) {
+      Rect r;
+      for (int b : fr.bricks) r = boundingUnion(r, brickRects[size_t(b)]);
+      owners.push_back(fr.rank);
+      fragmentRects.push_back(r);
+    }
   }
+  const bool ordered = distributed && s.opacityExchange && rs.ert < 1.0;
   f.times.metadata = secondsSince(t);
 
   // overhead: hand the frame's parameters to the renderer (classification, macrocells).
@@ -161,11 +182,18 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   std::vector<PartialImage>& partials = f.partials;
   partials.resize(s.decomposition.bricks.size());
   std::vector<MarchStats> stats(s.bricks.size());
-  tbb::parallel_for(size_t(0), s.bricks.size(), [&](size_t i) {
-    const Brick& b = s.bricks[i];
-    stats[i] = renderBrick(b, rs.skipEmpty ? &s.cells[i] : nullptr, s.info, cam, fs, rs,
-                           partials[size_t(b.id)]);
-  });
+  if (ordered) {
+    // Front to back with the ranks' opacities: rear bricks skip what front ones hide.
+    stats.assign(
+        1, renderInVisibilityOrder({&s.bricks, &s.cells, &s.decomposition, &s.info, &cam, &fs, &rs},
+                                   occlusionGraph(order, brickRects), comm, partials));
+  } else {
+    tbb::parallel_for(size_t(0), s.bricks.size(), [&](size_t i) {
+      const Brick& b = s.bricks[i];
+      stats[i] = renderBrick(b, rs.skipEmpty ? &s.cells[i] : nullptr, s.info, cam, fs, rs,
+                             partials[size_t(b.id)]);
+    });
+  }
   double samples = 0;
   for (const auto& m : stats) samples += double(m.samples);
   f.times.render = secondsSince(t);
@@ -185,8 +213,23 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     compositeInOrder(partials, order, f.image);
     f.times.composite = secondsSince(t);
   } else {
-    f.rankImage.reset(rankRects[size_t(s.rank)]);
-    compositeInOrder(partials, order, f.rankImage);
+    // This rank's fragments: a run of one brick is that brick's partial image; longer runs are
+    // blended here, in shared memory.
+    std::vector<const PartialImage*> mine;
+    size_t used = 0;
+    for (size_t i = 0; i < fragments.size(); ++i) {
+      const Fragment& fr = fragments[i];
+      if (fr.rank != s.rank) continue;
+      if (fr.bricks.size() == 1) {
+        mine.push_back(&partials[size_t(fr.bricks[0])]);
+        continue;
+      }
+      if (f.fragments.size() <= used) f.fragments.resize(used + 1);
+      PartialImage& img = f.fragments[used++];
+      img.reset(fragmentRects[i]);
+      compositeInOrder(partials, fr.bricks, img);
+      mine.push_back(&img);
+    }
     double local = secondsSince(t);
     // wait: this rank idle until the slowest rank's partial image is ready (load imbalance),
     // timed as the time in a collective right after the rank's own bricks are composited. It
@@ -201,7 +244,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     t = Clock::now();
     uint64_t before = comm.bytesSent();
     f.report =
-        compositor->composite(comm, f.rankImage, ranksInOrder, rankRects, width, height, f.image);
+        compositor->compositeFragments(comm, mine, owners, fragmentRects, width, height, f.image);
     f.bytesSent = double(comm.bytesSent() - before);
     f.times.composite = local + secondsSince(t);
   }

@@ -24,7 +24,11 @@ struct SceneOptions {
   std::string input;
   OpenOptions open;
   TransferFunctionSpec transfer;
-  int bricksPerRank = 1;
+  int bricksPerRank = 0;  // 0: defaultBricksPerRank(ranks)
+  // How bricks are dealt to ranks: spread (every rank's bricks all over the volume, so each
+  // rank has work at every depth and all over the screen) or contiguous (one subtree each).
+  BrickAssignment assignment = BrickAssignment::Spread;
+  bool opacityExchange = true;  // Scene::opacityExchange
   int ghost = 1;
   Vec3 axisScales{1, 1, 1};        // View3D axis3DScales: scale world x, y, z
   IoMode io = IoMode::Collective;  // --io: how ranks share the file
@@ -32,6 +36,10 @@ struct SceneOptions {
   bool memoryCheck = true;         // --memory-check: refuse bricks larger than the memory left
   bool quiet = false;              // -q: no notes on stderr
 };
+
+// --bricks-per-rank's default: 1 for one process, 4 per rank otherwise (docs/perf.md, "Strong
+// scaling at P = 2").
+int defaultBricksPerRank(int ranks);
 
 // What lives across frames: this rank's bricks, their macrocells and the classification inputs.
 struct Scene {
@@ -41,8 +49,11 @@ struct Scene {
   std::vector<Brick> bricks;  // this rank's bricks (all of them in one process)
   std::vector<MacrocellGrid> cells;
   TransferFunction transfer;
-  double lo = 0, hi = 1;   // value range mapped onto the transfer function
-  bool hasValues = true;   // false when every value is NaN: nothing to draw
+  double lo = 0, hi = 1;  // value range mapped onto the transfer function
+  bool hasValues = true;  // false when every value is NaN: nothing to draw
+  // Distributed early termination (OpacityExchange.h): rear bricks wait for the opacity of the
+  // bricks in front and skip what those hide. Off: every rank renders its bricks at once.
+  bool opacityExchange = true;
   double readSeconds = 0;  // opening + reading, the slowest rank's (read_s)
   double readBytes = 0;    // this rank's bytes of values read (its bricks + ghosts)
   double readBytesMax = 0, readBytesTotal = 0;  // over ranks (loadScene with options)
@@ -68,10 +79,10 @@ struct StageTimes {
 };
 
 struct Frame {
-  Image image;                         // premultiplied; the background is applied at delivery
-  std::vector<PartialImage> partials;  // one per brick, kept to reuse their buffers
-  PartialImage rankImage;              // this rank's bricks composited (distributed frames)
-  CompositeReport report;              // what the compositor did
+  Image image;                          // premultiplied; the background is applied at delivery
+  std::vector<PartialImage> partials;   // one per brick, kept to reuse their buffers
+  std::vector<PartialImage> fragments;  // this rank's runs of several bricks, composited locally
+  CompositeReport report;               // what the compositor did
   double bytesSent = 0, bytesSentMax = 0, bytesSentTotal = 0;  // compositing traffic
   StageTimes times;
   uint64_t samples = 0;

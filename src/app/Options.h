@@ -24,8 +24,10 @@ struct Options {
   std::string compositor = "auto", rendererName = "brickray", simd = "native";
   std::string io;  // --io as given; empty: not given, which reads collectively
   std::string stats;
-  std::string scale;               // --scale SX,SY,SZ: View3D axis3DScales
-  std::string memoryCheck = "on";  // --memory-check on|off
+  std::string scale;                   // --scale SX,SY,SZ: View3D axis3DScales
+  std::string memoryCheck = "on";      // --memory-check on|off
+  std::string assignment = "spread";   // --brick-assignment spread|contiguous
+  std::string opacityExchange = "on";  // --opacity-exchange on|off
   int frames = 36;
   // serve (docs/serve.md)
   int port = 8080;

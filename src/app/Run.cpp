@@ -143,8 +143,13 @@ void validate(Options& o) {
   if (!(o.render.opacityUnit >= 0) || !std::isfinite(o.render.opacityUnit))
     throw UsageError("--opacity-unit must be a positive number (0: the minimum spacing)");
   if (o.threads < 0 || o.threads > 4096) throw UsageError("--threads must be between 0 and 4096");
-  if (o.scene.bricksPerRank < 1 || o.scene.bricksPerRank > 4096)
-    throw UsageError("--bricks-per-rank must be between 1 and 4096");
+  if (o.scene.bricksPerRank < 0 || o.scene.bricksPerRank > 4096)
+    throw UsageError("--bricks-per-rank must be between 1 and 4096 (0: the default)");
+  oneOf("--brick-assignment", o.assignment, {"spread", "contiguous"});
+  o.scene.assignment =
+      o.assignment == "contiguous" ? BrickAssignment::Contiguous : BrickAssignment::Spread;
+  oneOf("--opacity-exchange", o.opacityExchange, {"on", "off"});
+  o.scene.opacityExchange = o.opacityExchange == "on";
   if (o.scene.ghost < 1 || o.scene.ghost > 8) throw UsageError("--ghost must be between 1 and 8");
   if (o.render.shade) o.scene.ghost = std::max(o.scene.ghost, 2);  // central differences
   if (o.frames < 1 || o.frames > 100000) throw UsageError("--frames must be between 1 and 100000");
@@ -222,9 +227,11 @@ struct Session {
     if (say && threadsRunning != threads.asked())
       std::cerr << "brickray: note: " << threads.asked() << " thread(s) per rank asked, "
                 << threadsRunning << " ran (oneTBB's limit on this machine).\n";
-    const size_t asked = size_t(o.scene.bricksPerRank) * size_t(c.size());
+    const int perRank =
+        o.scene.bricksPerRank > 0 ? o.scene.bricksPerRank : defaultBricksPerRank(c.size());
+    const size_t asked = size_t(perRank) * size_t(c.size());
     if (say && scene.decomposition.bricks.size() != asked)
-      std::cerr << "brickray: note: --bricks-per-rank " << o.scene.bricksPerRank << " asked, "
+      std::cerr << "brickray: note: --bricks-per-rank " << perRank << " asked, "
                 << scene.decomposition.bricks.size() / size_t(c.size())
                 << " ran, so that every brick's values fit 32-bit offsets.\n";
     noteIoMethod(o, scene, c);

@@ -39,7 +39,12 @@ void addCommon(CLI::App* c, br::Options& o) {
   c->add_flag("--jitter", o.render.jitter, "per-pixel jittered lattice offset");
   c->add_option("--background", o.background, "R,G,B in 0..1 or #rrggbb");
   c->add_option("--threads", o.threads, "threads per rank (default: all cores)");
-  c->add_option("--bricks-per-rank", o.scene.bricksPerRank, "bricks per rank (k-d split)");
+  c->add_option("--bricks-per-rank", o.scene.bricksPerRank,
+                "bricks per rank (k-d split; default 1 for one rank, 4 with more)");
+  c->add_option("--brick-assignment", o.assignment,
+                "spread|contiguous: each rank's bricks all over the volume (default) or one box");
+  c->add_option("--opacity-exchange", o.opacityExchange,
+                "on|off: rear bricks skip what other ranks' front bricks hide (default on)");
   c->add_option("--ghost", o.scene.ghost, "ghost layers per brick face");
   std::string compositors;  // the registry's names
   for (const std::string& n : br::compositorNames())

@@ -18,17 +18,26 @@ class AutoCompositor final : public Compositor {
   CompositeReport composite(Communicator& comm, const PartialImage& mine,
                             const std::vector<int>& order, const std::vector<Rect>& rects,
                             int width, int height, Image& out) override {
-    const int P = comm.size();
+    positionsOf(order, comm.size());
+    return compositeFragments(comm, {&mine}, order, rectsByPosition(order, rects), width, height,
+                              out);
+  }
+  CompositeReport compositeFragments(Communicator& comm,
+                                     const std::vector<const PartialImage*>& mine,
+                                     const std::vector<int>& owners, const std::vector<Rect>& rects,
+                                     int width, int height, Image& out) override {
+    const int F = int(owners.size());
     if (!measured_) {
       costs_ = measureCosts(comm);
       measured_ = true;
     }
-    const double f = meanActiveFraction(comm, mine, width, height);
-    const int root = positionsOf(order, P)[0];
-    CompositorChoice c = chooseCompositor(P, width, height, f, costs_, root);
+    const double f = meanActiveFraction(comm, mine, F, width, height);
+    const int root = firstPositionsOf(owners, comm.size())[0];
+    CompositorChoice c = chooseCompositor(F, width, height, f, costs_, root);
     std::unique_ptr<Compositor>& chosen = chosen_[c.name];
     if (!chosen) chosen = makeScheduledCompositor(scheduleEntry(c.name), &costs_);
-    CompositeReport report = chosen->composite(comm, mine, order, rects, width, height, out);
+    CompositeReport report =
+        chosen->compositeFragments(comm, mine, owners, rects, width, height, out);
     report.reason = c.reason;
     return report;
   }

@@ -33,7 +33,22 @@ class Compositor {
   virtual CompositeReport composite(Communicator& comm, const PartialImage& mine,
                                     const std::vector<int>& order, const std::vector<Rect>& rects,
                                     int width, int height, Image& out) = 0;
+  // The general case, where a rank may hold several runs of the visibility order (fragments of
+  // a spread decomposition, design.md §5): position p (front to back) is held by rank owners[p]
+  // over rects[p], every rank holds at least one position, and `mine` are this rank's
+  // positions' images in order of position. Identical owners and rects on every rank. The
+  // default runs `composite` when each rank holds exactly one position and throws
+  // InternalError otherwise; the scheduled compositors and auto run any layout.
+  virtual CompositeReport compositeFragments(Communicator& comm,
+                                             const std::vector<const PartialImage*>& mine,
+                                             const std::vector<int>& owners,
+                                             const std::vector<Rect>& rects, int width, int height,
+                                             Image& out);
 };
+
+// The layout of `composite` (one image per rank, `order`, rects by rank) as fragments: owners
+// is `order`, rects are by position.
+std::vector<Rect> rectsByPosition(const std::vector<int>& order, const std::vector<Rect>& rects);
 
 // By name: an entry of the schedule registry (Schedule.h) or "auto"; UsageError otherwise.
 std::unique_ptr<Compositor> makeCompositor(const std::string& name);

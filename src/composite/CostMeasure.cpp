@@ -89,10 +89,16 @@ CommCosts measureCosts(Communicator& comm) {
 }
 
 double meanActiveFraction(Communicator& comm, const PartialImage& mine, int width, int height) {
+  return meanActiveFraction(comm, {&mine}, comm.size(), width, height);
+}
+
+double meanActiveFraction(Communicator& comm, const std::vector<const PartialImage*>& mine,
+                          int positions, int width, int height) {
   double active = 0;
-  for (size_t i = 0; i + 3 < mine.rgba.size(); i += 4) active += isActive(&mine.rgba[i]);
+  for (const PartialImage* img : mine)
+    for (size_t i = 0; i + 3 < img->rgba.size(); i += 4) active += isActive(&img->rgba[i]);
   comm.allreduceSum(&active, 1);
-  const double pixels = double(comm.size()) * double(width) * double(height);
+  const double pixels = double(positions) * double(width) * double(height);
   return pixels > 0 ? active / pixels : 0.0;
 }
 

@@ -25,6 +25,9 @@ CommCosts measureCosts(Communicator& comm);
 // Collective: the mean over ranks of the fraction of the width x height image that is active in
 // the rank's partial image `mine` (exact: a sum of integers), the model's activeFraction.
 double meanActiveFraction(Communicator& comm, const PartialImage& mine, int width, int height);
+// The same over `positions` partial images in all, this rank's being `mine` (fragments).
+double meanActiveFraction(Communicator& comm, const std::vector<const PartialImage*>& mine,
+                          int positions, int width, int height);
 
 // Predicted seconds of `s`, when every partial image is active over a fraction f of the image
 // (assumed spread independently), and rank 0 sits at position rank0Position:

@@ -42,6 +42,32 @@ std::vector<std::string> compositorNames() {
   return names;
 }
 
+std::vector<Rect> rectsByPosition(const std::vector<int>& order, const std::vector<Rect>& rects) {
+  std::vector<Rect> out;
+  for (int r : order) {
+    BR_CHECK(r >= 0 && size_t(r) < rects.size());
+    out.push_back(rects[size_t(r)]);
+  }
+  return out;
+}
+
+CompositeReport Compositor::compositeFragments(Communicator& comm,
+                                               const std::vector<const PartialImage*>& mine,
+                                               const std::vector<int>& owners,
+                                               const std::vector<Rect>& rects, int width,
+                                               int height, Image& out) {
+  // Identical owners on every rank: every rank throws alike, before any message.
+  if (owners.size() != size_t(comm.size()))
+    throw InternalError("the " + name() + " compositor composites one partial image per rank");
+  BR_CHECK_EQ(mine.size(), size_t(1));
+  std::vector<Rect> byRank(owners.size());
+  for (size_t p = 0; p < owners.size(); ++p) {
+    BR_CHECK(owners[p] >= 0 && owners[p] < comm.size());
+    byRank[size_t(owners[p])] = rects[p];
+  }
+  return composite(comm, *mine[0], owners, byRank, width, height, out);
+}
+
 std::unique_ptr<Compositor> makeCompositor(const std::string& name) {
   if (name == "auto") return makeAutoCompositor();
   for (const ScheduleEntry& e : scheduleRegistry())

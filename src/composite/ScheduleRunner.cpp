@@ -3,6 +3,7 @@
 #include "composite/ScheduleRunner.h"
 
 #include <cstdio>
+#include <deque>
 #include <string>
 
 #include "composite/SparseImage.h"
@@ -18,18 +19,32 @@ std::string str(const Rect& r) {
 }
 
 // Local argument checks, agreed through firstFailure so that a bad rank fails every rank.
-void agreeArguments(Communicator& comm, const Schedule& s, const PartialImage& mine,
+void agreeArguments(Communicator& comm, const Schedule& s,
+                    const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,
                     const std::vector<Rect>& rects, const Image& out) {
   std::string msg;
-  const Rect want = rects[size_t(comm.rank())];
-  if (clipRect(mine.rect, mine.rect) != clipRect(want, want))
-    msg = "rank " + std::to_string(comm.rank()) + " composites a partial image over " +
-          str(mine.rect) + " but rects says " + str(want);
-  else if (mine.rgba.size() != size_t(mine.rect.area()) * 4)
-    msg = "rank " + std::to_string(comm.rank()) + "'s partial image holds " +
-          std::to_string(mine.rgba.size()) + " floats for " + str(mine.rect);
-  else if (comm.rank() == 0 && (out.width != s.width || out.height != s.height ||
-                                out.rgba.size() != size_t(s.width) * size_t(s.height) * 4))
+  const std::string me = "rank " + std::to_string(comm.rank());
+  size_t i = 0;
+  for (size_t p = 0; p < owners.size() && msg.empty(); ++p) {
+    if (owners[p] != comm.rank()) continue;
+    const PartialImage* img = i < mine.size() ? mine[i] : nullptr;
+    ++i;
+    if (!img)
+      msg = me + " holds " + std::to_string(mine.size()) +
+            " partial images, fewer than its positions";
+    else if (clipRect(img->rect, img->rect) != clipRect(rects[p], rects[p]))
+      msg = me + " composites a partial image over " + str(img->rect) + " but rects says " +
+            str(rects[p]);
+    else if (img->rgba.size() != size_t(img->rect.area()) * 4)
+      msg = me + "'s partial image holds " + std::to_string(img->rgba.size()) + " floats for " +
+            str(img->rect);
+  }
+  if (msg.empty() && i != mine.size())
+    msg = me + " holds " + std::to_string(mine.size()) + " partial images for " +
+          std::to_string(i) + " positions";
+  if (msg.empty() && comm.rank() == 0 &&
+      (out.width != s.width || out.height != s.height ||
+       out.rgba.size() != size_t(s.width) * size_t(s.height) * 4))
     msg = "the output image is " + std::to_string(out.width) + "x" + std::to_string(out.height) +
           ", not " + std::to_string(s.width) + "x" + std::to_string(s.height);
   const Verdict v =
@@ -51,29 +66,45 @@ std::vector<int> positionsOf(const std::vector<int>& order, int ranks) {
   return pos;
 }
 
-void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine,
-                 const std::vector<int>& order, const std::vector<Rect>& rects, Image& out) {
+std::vector<int> firstPositionsOf(const std::vector<int>& owners, int ranks) {
+  std::vector<int> first(size_t(ranks), -1);
+  for (size_t p = owners.size(); p-- > 0;) {
+    BR_CHECK(owners[p] >= 0 && owners[p] < ranks);
+    first[size_t(owners[p])] = int(p);
+  }
+  for (int r = 0; r < ranks; ++r) BR_CHECK_LE(0, first[size_t(r)]);  // every rank holds one
+  return first;
+}
+
+void runSchedule(Communicator& comm, const Schedule& s,
+                 const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,
+                 const std::vector<Rect>& rects, Image& out) {
   // Checks on data identical on every rank throw on every rank alike, before any message.
   const int P = comm.size();
-  BR_CHECK_EQ(s.ranks, P);
-  BR_CHECK_EQ(rects.size(), size_t(P));
-  BR_CHECK_EQ(s.owned.size(), size_t(P));
+  const int F = int(owners.size());
+  BR_CHECK_EQ(s.ranks, F);
+  BR_CHECK_EQ(rects.size(), size_t(F));
+  BR_CHECK_EQ(s.owned.size(), size_t(F));
   BR_CHECK_LE(s.rounds.size(), size_t(kMaxRounds));
-  const std::vector<int> pos = positionsOf(order, P);
-  agreeArguments(comm, s, mine, rects, out);
+  firstPositionsOf(owners, P);
+  agreeArguments(comm, s, mine, owners, rects, out);
 
   const Rect image{0, 0, s.width, s.height};
-  const int me = pos[size_t(comm.rank())];
+  const int me = comm.rank();
+  auto held_by_me = [&](int p) { return owners[size_t(p)] == me; };
   // ext[p] bounds where position p's data can be non-transparent. Every rank derives all of them
   // from rects alike, so sender and receiver agree without asking whether a message exists
   // (region ∩ sender's ext non-empty) and what its exact region is.
-  std::vector<Rect> ext(static_cast<size_t>(P));
-  for (int p = 0; p < P; ++p) ext[size_t(p)] = clipRect(rects[size_t(order[size_t(p)])], image);
+  std::vector<Rect> ext(static_cast<size_t>(F));
+  for (int p = 0; p < F; ++p) ext[size_t(p)] = clipRect(rects[size_t(p)], image);
 
-  // The data this rank holds: `mine` until the first round rewrites it into `held`, whose rect is
-  // always ext[me]. Only this rank's thread touches either.
-  const PartialImage* cur = &mine;
-  PartialImage held;
+  // The data of each position this rank holds: its image in `mine` until the first round
+  // rewrites it into held[p], whose rect is always ext[p]. Only this rank's thread touches them.
+  std::vector<const PartialImage*> cur(static_cast<size_t>(F), nullptr);
+  std::vector<PartialImage> held(static_cast<size_t>(F));
+  for (int p = 0, i = 0; p < F; ++p)
+    if (held_by_me(p)) cur[size_t(p)] = mine[size_t(i++)];
+  std::deque<Bytes> local;  // this round's frames between two positions of this rank, in order
   for (size_t r = 0; r < s.rounds.size(); ++r) {
     const Round& round = s.rounds[r];
     const int tag = kRoundTag0 + int(r);
@@ -81,51 +112,69 @@ void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine
     // and every receive below matches a send its peer posts at the start of this same round, so
     // by induction over rounds nothing waits forever.
     for (const Transfer& t : round.transfers) {
-      if (t.from != me) continue;
-      const Rect R = clipRect(t.region, ext[size_t(me)]);
-      if (!R.empty()) comm.send(order[size_t(t.to)], tag, encodeSparse(*cur, R, comm.spare()));
+      if (!held_by_me(t.from)) continue;
+      const Rect R = clipRect(t.region, ext[size_t(t.from)]);
+      if (R.empty()) continue;
+      if (held_by_me(t.to))
+        local.push_back(encodeSparse(*cur[size_t(t.from)], R, comm.spare()));
+      else
+        comm.send(owners[size_t(t.to)], tag, encodeSparse(*cur[size_t(t.from)], R, comm.spare()));
     }
     // Everyone's extent after the round: what it keeps plus what reaches it.
-    std::vector<Rect> next(static_cast<size_t>(P));
-    for (int p = 0; p < P; ++p) next[size_t(p)] = clipRect(ext[size_t(p)], round.keep[size_t(p)]);
+    std::vector<Rect> next(static_cast<size_t>(F));
+    for (int p = 0; p < F; ++p) next[size_t(p)] = clipRect(ext[size_t(p)], round.keep[size_t(p)]);
     for (const Transfer& t : round.transfers)
       next[size_t(t.to)] =
           boundingUnion(next[size_t(t.to)], clipRect(t.region, ext[size_t(t.from)]));
-    // Keep only keep[me], in a buffer over the new extent (reused when nothing is dropped).
-    const Rect mineNext = next[size_t(me)];
-    if (!(cur == &held && held.rect == mineNext && contains(round.keep[size_t(me)], held.rect))) {
+    // Keep only keep[p], in a buffer over the new extent (reused when nothing is dropped).
+    for (int p = 0; p < F; ++p) {
+      if (!held_by_me(p)) continue;
+      const Rect pNext = next[size_t(p)];
+      PartialImage& h = held[size_t(p)];
+      if (cur[size_t(p)] == &h && h.rect == pNext && contains(round.keep[size_t(p)], h.rect))
+        continue;
       PartialImage buf;
-      buf.reset(mineNext);
-      copyPixels(*cur, viewOf(buf), clipRect(ext[size_t(me)], round.keep[size_t(me)]));
-      held = std::move(buf);
-      cur = &held;
+      buf.reset(pNext);
+      copyPixels(*cur[size_t(p)], viewOf(buf), clipRect(ext[size_t(p)], round.keep[size_t(p)]));
+      h = std::move(buf);
+      cur[size_t(p)] = &h;
     }
     for (const Transfer& t : round.transfers) {
-      if (t.to != me) continue;
+      if (!held_by_me(t.to)) continue;
       const Rect R = clipRect(t.region, ext[size_t(t.from)]);
       if (R.empty()) continue;
-      Bytes frame = comm.recv(order[size_t(t.from)], tag);
-      blendSparse(frame, R, viewOf(held), t.inFront);
+      Bytes frame;
+      if (held_by_me(t.from)) {
+        frame = std::move(local.front());
+        local.pop_front();
+      } else {
+        frame = comm.recv(owners[size_t(t.from)], tag);
+      }
+      blendSparse(frame, R, viewOf(held[size_t(t.to)]), t.inFront);
       comm.recycle(std::move(frame));
     }
+    BR_CHECK(local.empty());
     ext = std::move(next);
   }
 
   // Gather: the owned regions tile the image, each crosses to rank 0 once. Owners post their
-  // sends first; rank 0 receives exactly the non-empty ones, known to it from ext as above.
-  const int root = pos[0];
-  if (me != root) {
-    const Rect R = clipRect(s.owned[size_t(me)], ext[size_t(me)]);
-    if (!R.empty()) comm.send(0, kGatherTag, encodeSparse(*cur, R, comm.spare()));
+  // sends first (in order of position); rank 0 receives exactly the non-empty ones, known to it
+  // from ext as above, in the same order.
+  if (me != 0) {
+    for (int p = 0; p < F; ++p) {
+      if (!held_by_me(p)) continue;
+      const Rect R = clipRect(s.owned[size_t(p)], ext[size_t(p)]);
+      if (!R.empty()) comm.send(0, kGatherTag, encodeSparse(*cur[size_t(p)], R, comm.spare()));
+    }
   } else {
     PixelView o = viewOf(out);
-    for (int p = 0; p < P; ++p) {
+    for (int p = 0; p < F; ++p) {
       const Rect R = clipRect(s.owned[size_t(p)], ext[size_t(p)]);
       if (R.empty()) continue;
-      if (p == me)
-        copyPixels(*cur, o, R);
+      if (held_by_me(p))
+        copyPixels(*cur[size_t(p)], o, R);
       else {  // behind the transparent `out`: a copy
-        Bytes frame = comm.recv(order[size_t(p)], kGatherTag);
+        Bytes frame = comm.recv(owners[size_t(p)], kGatherTag);
         blendSparse(frame, R, o, false);
         comm.recycle(std::move(frame));
       }

@@ -22,14 +22,24 @@ constexpr int kProbeTag = 0x5F01;
 // Rank -> position in `order`; checks that order is a permutation of 0..ranks-1 (InternalError).
 // order is identical on every rank, so every rank throws alike and none is left waiting.
 std::vector<int> positionsOf(const std::vector<int>& order, int ranks);
+// The first position each rank holds in `owners` (rank of each position, front to back); checks
+// that every entry is a rank and every rank holds at least one position (InternalError).
+std::vector<int> firstPositionsOf(const std::vector<int>& owners, int ranks);
 
-// Collective. Runs `s` (s.ranks == comm.size()) on this rank's partial image and gathers the
+// Collective. Runs `s` over the positions of `owners` (s.ranks == owners.size(); owners[p] is
+// the rank holding position p, front to back, and may repeat: a rank holding several runs of
+// the visibility order runs each of its positions) on this rank's images `mine` (one per
+// position it holds, in order of position; rects[p] is position p's rectangle), and gathers the
 // final regions into `out` on rank 0 (width x height, transparent on entry). Checks the
 // arguments first and, through firstFailure, throws the same error on every rank if any is wrong.
+// Transfers between two positions of one rank never leave it; between two ranks, messages of a
+// round go in the order of the round's transfer list on both sides, so the FIFO per (sender,
+// tag) pairs them.
 // Ownership: `mine` is only read; every frame sent is owned by comm until delivered; the rank's
-// working buffer lives only inside this call.
-void runSchedule(Communicator& comm, const Schedule& s, const PartialImage& mine,
-                 const std::vector<int>& order, const std::vector<Rect>& rects, Image& out);
+// working buffers live only inside this call.
+void runSchedule(Communicator& comm, const Schedule& s,
+                 const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,
+                 const std::vector<Rect>& rects, Image& out);
 
 // The last schedule a compositor instance built; frames of one run share P and the image size.
 // Per instance, hence per rank: a Compositor instance belongs to one rank (not shared).

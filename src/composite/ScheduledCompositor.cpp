@@ -2,6 +2,7 @@
 // the image size and, for entries that use it, rank 0's position stay the same) and runs it.
 #include "composite/Algorithms.h"
 #include "composite/ScheduleRunner.h"
+#include "core/Error.h"
 
 namespace br {
 namespace {
@@ -15,20 +16,29 @@ class ScheduledCompositor final : public Compositor {
   CompositeReport composite(Communicator& comm, const PartialImage& mine,
                             const std::vector<int>& order, const std::vector<Rect>& rects,
                             int width, int height, Image& out) override {
-    const int P = comm.size();
-    const int root = entry_.usesRank0Position ? positionsOf(order, P)[0] : 0;
+    positionsOf(order, comm.size());
+    return compositeFragments(comm, {&mine}, order, rectsByPosition(order, rects), width, height,
+                              out);
+  }
+  CompositeReport compositeFragments(Communicator& comm,
+                                     const std::vector<const PartialImage*>& mine,
+                                     const std::vector<int>& owners, const std::vector<Rect>& rects,
+                                     int width, int height, Image& out) override {
+    const int F = int(owners.size());  // positions: one per rank, or more (fragments)
+    const int rank0 = firstPositionsOf(owners, comm.size())[0];
+    const int root = entry_.usesRank0Position ? rank0 : 0;
     const Schedule& s =
-        cache_.get(P, width, height, root, [&] { return entry_.build(P, width, height, root); });
+        cache_.get(F, width, height, root, [&] { return entry_.build(F, width, height, root); });
     // The cost model's prediction for this frame, from costs measured before the first frame's
     // messages (collectives on data every rank shares: the same bits everywhere).
     if (!measured_) costs_ = measureCosts(comm), measured_ = true;
-    const double f = meanActiveFraction(comm, mine, width, height);
+    const double f = meanActiveFraction(comm, mine, F, width, height);
     // The prediction covers what composite_s_max measures: the copy of this rank's bricks into
     // its partial (and rank 0's clearing of the output) before the schedule, then the schedule.
     CompositeReport report{name(), "", costs_,
                            predictLocalSeconds(rects, width, height, costs_) +
-                               predictSeconds(s, costs_, f, positionsOf(order, P)[0])};
-    runSchedule(comm, s, mine, order, rects, out);
+                               predictSeconds(s, costs_, f, rank0)};
+    runSchedule(comm, s, mine, owners, rects, out);
     return report;
   }
 

@@ -102,14 +102,54 @@ Decomposition kdDecompose(const VolumeInfo& info, int ranks, int perRank) {
     throw UsageError("the volume has " + std::to_string(all.count()) + " cells, fewer than the " +
                      std::to_string(count) + " bricks asked for");
   build(d, info, all, ranks, perRank);
+  d.owner.resize(d.bricks.size());
+  for (size_t b = 0; b < d.bricks.size(); ++b) d.owner[b] = int(b) / perRank;
+  return d;
+}
+
+Decomposition spreadDecompose(const VolumeInfo& info, int ranks, int perRank) {
+  if (ranks < 1 || perRank < 1) throw UsageError("the number of bricks must be at least 1");
+  Decomposition d = kdDecompose(info, ranks * perRank, 1);
+  d.perRank = perRank;
+  d.rankBoxes.clear();
+  const size_t n = d.bricks.size();
+  // Position of each brick along each axis: the rank of its lower face among all lower faces.
+  std::vector<int64_t> diagonal(n, 0);
+  for (int a = 0; a < 3; ++a) {
+    std::vector<int64_t> faces;
+    for (const Box3i& b : d.bricks) faces.push_back(b.lo[a]);
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    for (size_t b = 0; b < n; ++b)
+      diagonal[b] +=
+          std::lower_bound(faces.begin(), faces.end(), d.bricks[b].lo[a]) - faces.begin();
+  }
+  d.owner.resize(n);
+  std::vector<int> count(size_t(ranks), 0);
+  for (size_t b = 0; b < n; ++b) ++count[size_t(d.owner[b] = int(diagonal[b] % ranks))];
+  // Even out: a rank over its share gives its last bricks to the ranks under theirs, in turn.
+  for (size_t b = n; b-- > 0;) {
+    int& r = d.owner[b];
+    if (count[size_t(r)] <= perRank) continue;
+    int to = int(std::find_if(count.begin(), count.end(), [&](int c) { return c < perRank; }) -
+                 count.begin());
+    --count[size_t(r)], ++count[size_t(to)], r = to;
+  }
   return d;
 }
 
 std::vector<int> rankOrder(const Decomposition& d, const std::vector<int>& brickOrder) {
   std::vector<int> out;
+  for (const Fragment& f : fragmentsInOrder(d, brickOrder)) out.push_back(f.rank);
+  return out;
+}
+
+std::vector<Fragment> fragmentsInOrder(const Decomposition& d, const std::vector<int>& brickOrder) {
+  std::vector<Fragment> out;
   for (int b : brickOrder) {
-    int r = b / d.perRank;
-    if (out.empty() || out.back() != r) out.push_back(r);
+    const int r = d.rankOf(b);
+    if (out.empty() || out.back().rank != r) out.push_back({r, {}});
+    out.back().bricks.push_back(b);
   }
   return out;
 }

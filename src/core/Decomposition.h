@@ -8,6 +8,8 @@
 
 namespace br {
 
+enum class BrickAssignment { Contiguous, Spread };
+
 struct Decomposition {
   struct Node {
     int axis = -1;               // split axis, -1 for a leaf
@@ -17,11 +19,20 @@ struct Decomposition {
   };
   std::vector<Box3i> bricks;  // owned cells per brick, index = brick id
   std::vector<Node> nodes;    // nodes[0] is the root
-  // Ranks own consecutive bricks: rank r holds bricks [r * perRank, (r + 1) * perRank), and
-  // rankBoxes[r] (their union, a box of the tree) is what it reads.
   int perRank = 1;
+  // owner[b] is the rank that holds brick b. Contiguous decompositions give rank r the bricks
+  // [r * perRank, (r + 1) * perRank), one subtree whose box rankBoxes[r] is convex; spread ones
+  // give every rank bricks all over the volume (rankBoxes is then empty).
+  std::vector<int> owner;
   std::vector<Box3i> rankBoxes;
-  int rankOf(int brick) const { return brick / perRank; }
+  int rankOf(int brick) const { return owner[size_t(brick)]; }
+};
+
+// A maximal run of the visibility order whose bricks one rank holds: that rank composites the
+// run in shared memory, and the compositors blend the runs as they blend ranks (design.md §5).
+struct Fragment {
+  int rank = 0;
+  std::vector<int> bricks;  // front to back
 };
 
 // Splits info.cells() into `count` bricks by recursive bisection of the longest axis (in world
@@ -33,8 +44,19 @@ Decomposition kdDecompose(const VolumeInfo& info, int count);
 // that a rank's bricks form one subtree and the ranks' boxes are convex and disjoint.
 Decomposition kdDecompose(const VolumeInfo& info, int ranks, int perRank);
 
+// `ranks * perRank` bricks of one k-d tree, dealt so that every rank's bricks spread over the
+// volume: brick b goes to rank (i + j + k) mod ranks, (i, j, k) its position along each axis
+// among the bricks' lower faces (a checkerboard on a 2 x 2 x 2 grid), then ranks with more than
+// their share hand bricks to ranks with fewer, so each holds perRank. From any side a rank's
+// bricks then sit at every depth and all over the screen (design.md §2).
+Decomposition spreadDecompose(const VolumeInfo& info, int ranks, int perRank);
+
 // Ranks front to back, from the bricks' visibility order (a rank's bricks are contiguous in it).
 std::vector<int> rankOrder(const Decomposition& d, const std::vector<int>& brickOrder);
+
+// The visibility order cut into maximal runs of one rank's bricks, front to back. A contiguous
+// decomposition gives one fragment per rank (in rankOrder's order); a spread one more.
+std::vector<Fragment> fragmentsInOrder(const Decomposition& d, const std::vector<int>& brickOrder);
 
 // Brick ids front to back as seen by the camera.
 std::vector<int> visibilityOrder(const Decomposition& d, const VolumeInfo& info, const Camera& cam);

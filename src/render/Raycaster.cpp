@@ -61,14 +61,8 @@ void classifyMacrocells(MacrocellGrid& cells, const FrameSampling& fs) {
   cells.classify(fs.uScale, fs.uBias, OpacityRangeQuery(fs.alpha));
 }
 
-MarchStats renderBrick(const Brick& b, const MacrocellGrid* cells, const VolumeInfo& info,
-                       const Camera& cam, const FrameSampling& fs, const RenderSettings& s,
-                       PartialImage& out) {
-  out.brick = b.id;
-  out.reset(screenRect(b.world, cam));
-  MarchStats total;
-  if (out.rect.empty()) return total;
-
+MarchParams marchParams(const Brick& b, const MacrocellGrid* cells, const VolumeInfo& info,
+                        const Camera& cam, const FrameSampling& fs, const RenderSettings& s) {
   MarchParams p;
   p.camera = &cam;
   p.voxels = b.voxels();
@@ -108,6 +102,17 @@ MarchStats renderBrick(const Brick& b, const MacrocellGrid* cells, const VolumeI
   p.jitter = s.jitter;
   p.localLattice = s.localLattice;
   p.ambient = s.ambient, p.diffuse = s.diffuse;
+  return p;
+}
+
+MarchStats renderBrick(const Brick& b, const MacrocellGrid* cells, const VolumeInfo& info,
+                       const Camera& cam, const FrameSampling& fs, const RenderSettings& s,
+                       PartialImage& out) {
+  out.brick = b.id;
+  out.reset(screenRect(b.world, cam));
+  MarchStats total;
+  if (out.rect.empty()) return total;
+  const MarchParams p = marchParams(b, cells, info, cam, fs, s);
 
   constexpr int kTile = 16;
   const Rect R = out.rect;

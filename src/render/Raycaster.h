@@ -32,6 +32,12 @@ FrameSampling prepareSampling(const TransferFunction& tf, double lo, double hi,
 // Pixels whose centre rays may meet the world box (conservative), clipped to the image.
 Rect screenRect(const Box3d& world, const Camera& cam);
 
+// The kernel's parameters for brick b this frame: what renderBrick marches every tile with. A
+// caller may march any sub-rectangles of the brick's screen rectangle with them (marchTile),
+// e.g. with its own termination threshold per tile.
+MarchParams marchParams(const Brick& b, const MacrocellGrid* cells, const VolumeInfo& info,
+                        const Camera& cam, const FrameSampling& fs, const RenderSettings& s);
+
 // Ray-casts one brick into `out` (reset to the brick's screen rectangle). `cells` must have been
 // classified for this frame's sampling (nullptr: no empty-space skipping). Thread-safe for
 // distinct bricks; uses the TBB arena of the caller for its tiles.
