@@ -157,6 +157,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   std::vector<int> owners;
   std::vector<Rect> fragmentRects;
   if (distributed) {
+    order = groupedVisibilityOrder(s.decomposition, s.info, cam, order, brickRects);
     fragments = fragmentsInOrder(s.decomposition, order);
     for (const Fragment& fr : fragments) {
       Rect r;
@@ -217,6 +218,10 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     // blended here, in shared memory.
     std::vector<const PartialImage*> mine;
     size_t used = 0;
+    f.fragments.resize(
+        size_t(std::count_if(fragments.begin(), fragments.end(), [&](const Fragment& fr) {
+          return fr.rank == s.rank && fr.bricks.size() > 1;
+        })));  // sized first: `mine` points into it
     for (size_t i = 0; i < fragments.size(); ++i) {
       const Fragment& fr = fragments[i];
       if (fr.rank != s.rank) continue;
@@ -224,7 +229,6 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
         mine.push_back(&partials[size_t(fr.bricks[0])]);
         continue;
       }
-      if (f.fragments.size() <= used) f.fragments.resize(used + 1);
       PartialImage& img = f.fragments[used++];
       img.reset(fragmentRects[i]);
       compositeInOrder(partials, fr.bricks, img);

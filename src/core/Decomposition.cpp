@@ -86,7 +86,81 @@ void order(const Decomposition& d, const VolumeInfo& info, const Camera& cam, in
   order(d, info, cam, lowerFirst ? n.upper : n.lower, out);
 }
 
+// The ray's parameter interval inside box [lo, hi] (closed), as the kernel's slab test.
+bool meets(const Ray& r, const Box3d& box) {
+  double t0 = r.tmin, t1 = r.tmax;
+  for (int a = 0; a < 3; ++a) {
+    const double o = r.o[a], dd = r.d[a], pad = 1e-6 * (box.hi[a] - box.lo[a]);
+    const double lo = box.lo[a] - pad, hi = box.hi[a] + pad;
+    if (dd == 0) {
+      if (o < lo || o > hi) return false;
+      continue;
+    }
+    double ta = (lo - o) / dd, tb = (hi - o) / dd;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
 }  // namespace
+
+bool shareAPixelRay(const Box3d& a, const Box3d& b, const Camera& cam, const Rect& area) {
+  if (area.empty()) return false;
+  auto both = [&](int x, int y) {
+    const Ray r = cam.ray(x + 0.5, y + 0.5);
+    return meets(r, a) && meets(r, b);
+  };
+  // A coarse pass finds most shared rays fast; the full pass proves there are none.
+  for (int step : {8, 1})
+    for (int y = area.y0; y < area.y1; y += step)
+      for (int x = area.x0; x < area.x1; x += step)
+        if (both(x, y)) return true;
+  return false;
+}
+
+std::vector<int> groupedVisibilityOrder(const Decomposition& d, const VolumeInfo& info,
+                                        const Camera& cam, const std::vector<int>& kdOrder,
+                                        const std::vector<Rect>& rects) {
+  const size_t n = kdOrder.size();
+  if (n > kMaxRegrouped) return kdOrder;
+  // before[j]: positions i < j (in kdOrder) whose brick must stay in front of kdOrder[j].
+  std::vector<std::vector<size_t>> before(n);
+  for (size_t j = 0; j < n; ++j) {
+    const int b = kdOrder[j];
+    for (size_t i = 0; i < j; ++i) {
+      const int f = kdOrder[i];
+      if (d.rankOf(f) == d.rankOf(b)) {
+        before[j].push_back(i);  // a rank's own bricks keep their order: it costs nothing
+        continue;
+      }
+      const Rect overlap = rects[size_t(f)].intersect(rects[size_t(b)]);
+      if (shareAPixelRay(cellsToWorld(info, d.bricks[size_t(f)]),
+                         cellsToWorld(info, d.bricks[size_t(b)]), cam, overlap))
+        before[j].push_back(i);
+    }
+  }
+  std::vector<int> out;
+  std::vector<char> placed(n, 0);
+  int rank = n ? d.rankOf(kdOrder[0]) : 0;
+  while (out.size() < n) {
+    size_t pick = n, first = n;
+    for (size_t j = 0; j < n && pick == n; ++j) {
+      if (placed[j]) continue;
+      bool ready =
+          std::all_of(before[j].begin(), before[j].end(), [&](size_t i) { return placed[i]; });
+      if (!ready) continue;
+      if (first == n) first = j;
+      if (d.rankOf(kdOrder[j]) == rank) pick = j;
+    }
+    if (pick == n) pick = first;  // the k-d order's first placeable brick always exists
+    placed[pick] = 1;
+    rank = d.rankOf(kdOrder[pick]);
+    out.push_back(kdOrder[pick]);
+  }
+  return out;
+}
 
 Decomposition kdDecompose(const VolumeInfo& info, int count) {
   return kdDecompose(info, count, 1);

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/Camera.h"
+#include "core/Image.h"
 #include "core/Volume.h"
 
 namespace br {
@@ -60,5 +61,20 @@ std::vector<Fragment> fragmentsInOrder(const Decomposition& d, const std::vector
 
 // Brick ids front to back as seen by the camera.
 std::vector<int> visibilityOrder(const Decomposition& d, const VolumeInfo& info, const Camera& cam);
+
+// Whether the centre ray of some pixel of `area` meets both world boxes (each widened by a
+// millionth of its size, so that no ray the kernel samples in both is missed). Two bricks no
+// pixel's ray meets together never blend into one pixel, so their order is free.
+bool shareAPixelRay(const Box3d& a, const Box3d& b, const Camera& cam, const Rect& area);
+
+// A visibility order with as few changes of rank as the view allows (so fewer fragments): the
+// bricks of `kdOrder` re-sorted so that only pairs sharing a pixel ray (shareAPixelRay over their
+// rectangles' overlap) keep their k-d order, each step taking the first brick in k-d order of
+// the current rank whose front bricks are all placed. Every pixel still sees its bricks front to
+// back. Above kMaxRegrouped bricks the pair test costs too much and kdOrder is returned.
+constexpr size_t kMaxRegrouped = 32;
+std::vector<int> groupedVisibilityOrder(const Decomposition& d, const VolumeInfo& info,
+                                        const Camera& cam, const std::vector<int>& kdOrder,
+                                        const std::vector<Rect>& rects);
 
 }  // namespace br

@@ -200,6 +200,81 @@ TEST_P(EveryCompositor, BadArgumentOnOneRankFailsAllRanks) {
   EXPECT_EQ(threw.load(), 4);
 }
 
+// Fragments (design.md §5): F positions of the visibility order held by P <= F ranks, a rank
+// holding several, non-adjacent ones (a spread decomposition). Every compositor runs its
+// schedule over the positions and must equal compositing all F in order in one process; a
+// rank holding every other position is the hard case (no two of its images are neighbours).
+TEST_P(EveryCompositor, FragmentsSeveralPerRankMatchOneProcess) {
+  for (int P : {1, 2, 3, 4, 5})
+    for (int F : {P, P + 1, 2 * P, 3 * P + 1}) {
+      Case c = randomCase(F, 31, 19, unsigned(100 * P + F));
+      // Position p (front to back) is partial c.order[p]; owners: every rank once, then random,
+      // or strictly alternating.
+      std::mt19937 rng(unsigned(P * 7 + F));
+      std::vector<int> owners(static_cast<size_t>(F));
+      for (int p = 0; p < F; ++p)
+        owners[size_t(p)] = p < P ? p : std::uniform_int_distribution<int>(0, P - 1)(rng);
+      if (F % 2 == 0)
+        for (int p = 0; p < F; ++p) owners[size_t(p)] = p % P;
+      std::shuffle(owners.begin(), owners.begin() + std::min(P, F), rng);
+      std::vector<Rect> rects;
+      for (int p = 0; p < F; ++p) rects.push_back(c.rects[size_t(c.order[size_t(p)])]);
+      Image got;
+      std::mutex m;
+      runThreadRanks(P, [&](Communicator& comm) {
+        auto comp = makeCompositor(GetParam());
+        std::vector<const PartialImage*> mine;
+        for (int p = 0; p < F; ++p)
+          if (owners[size_t(p)] == comm.rank())
+            mine.push_back(&c.partials[size_t(c.order[size_t(p)])]);
+        for (int frame = 0; frame < 2; ++frame) {  // the second reuses the cached schedule
+          Image out(c.width, c.height);
+          comp->compositeFragments(comm, mine, owners, rects, c.width, c.height, out);
+          std::lock_guard<std::mutex> lk(m);
+          if (comm.rank() == 0) got = std::move(out);
+        }
+      });
+      EXPECT_LE(maxDiff(got, reference(c, c.order)), kTolerance)
+          << GetParam() << " P=" << P << " F=" << F;
+    }
+}
+
+// The fragments' order matters as much as the ranks' order: two neighbouring positions of
+// different ranks swapped must show (every partial covers the image, half opaque, distinct).
+TEST_P(EveryCompositor, FragmentsInTheWrongOrderAreCaught) {
+  const int P = 2, F = 4, W = 8, H = 6;
+  std::vector<PartialImage> parts(F);
+  for (int p = 0; p < F; ++p) {
+    parts[size_t(p)].reset({0, 0, W, H});
+    for (size_t i = 0; i < parts[size_t(p)].rgba.size(); i += 4) {
+      parts[size_t(p)].rgba[i + size_t(p % 3)] = 0.6f;
+      parts[size_t(p)].rgba[i + 3] = 0.6f;
+    }
+  }
+  std::vector<int> identity = {0, 1, 2, 3};
+  Image want(W, H);
+  compositeInOrder(parts, identity, want);
+  auto run = [&](const std::vector<int>& imageAt) {  // position p shows parts[imageAt[p]]
+    const std::vector<int> owners = {0, 1, 0, 1};
+    Image got;
+    std::mutex m;
+    runThreadRanks(P, [&](Communicator& comm) {
+      std::vector<const PartialImage*> mine;
+      for (int p = 0; p < F; ++p)
+        if (owners[size_t(p)] == comm.rank()) mine.push_back(&parts[size_t(imageAt[size_t(p)])]);
+      Image out(W, H);
+      makeCompositor(GetParam())
+          ->compositeFragments(comm, mine, owners, std::vector<Rect>(F, Rect{0, 0, W, H}), W, H,
+                               out);
+      std::lock_guard<std::mutex> lk(m);
+      if (comm.rank() == 0) got = std::move(out);
+    });
+    return got;
+  };
+  EXPECT_LE(maxDiff(run(identity), want), kTolerance);
+  EXPECT_GT(maxDiff(run({1, 0, 2, 3}), want), 0.05f);
+}
+
 INSTANTIATE_TEST_SUITE_P(Compositors, EveryCompositor, ::testing::ValuesIn(compositorNames()),
                          [](const auto& info) {
                            std::string n = info.param;
