@@ -29,11 +29,11 @@ MemoryVolume blobs(Vec3i n, Centering c) {
   });
 }
 
-TransferFunction tf() {
+TransferFunction tf(double alphaScale = 1) {
   TransferFunction t;
   for (int i = 0; i < TransferFunction::kSize; ++i) {
     double u = double(i) / (TransferFunction::kSize - 1);
-    double a = u < 0.45 ? 0.0 : 0.5 * (u - 0.45);
+    double a = u < 0.45 ? 0.0 : std::min(1.0, 0.5 * alphaScale * (u - 0.45));
     t.table[size_t(i)] = {float(u), float(0.3 + 0.4 * u), float(1 - u), float(a)};
   }
   t.lo = 0, t.hi = 1, t.hasRange = true;
@@ -42,6 +42,9 @@ TransferFunction tf() {
 
 struct Case {
   int ranks = 1, perRank = 1;
+  BrickAssignment assignment = BrickAssignment::Spread;
+  bool opacityExchange = true;
+  double alphaScale = 1;  // the transfer function's opacity times this
   std::string compositor = "direct-send";
   bool perspective = true, zoomed = false;
   int ghost = 1;  // 2 where gradients are taken (shading)
@@ -59,15 +62,17 @@ View3D viewFor(const Scene& s, const Case& c) {
   return v;
 }
 
-Image renderDistributed(VolumeSource& vol, const Case& c, int w, int h) {
+Image renderDistributed(VolumeSource& vol, const Case& c, int w, int h, double* samples = nullptr) {
   Image result;
   std::mutex m;
   runThreadRanks(c.ranks, [&](Communicator& comm) {
     SceneOptions so;
     so.bricksPerRank = c.perRank;
+    so.assignment = c.assignment;
+    so.opacityExchange = c.opacityExchange;
     so.ghost = c.ghost;
     Scene s = loadScene(vol, so, comm);
-    s.transfer = tf();
+    s.transfer = tf(c.alphaScale);
     s.lo = 0, s.hi = 1;
     auto comp = makeCompositor(c.compositor);
     Frame f;
@@ -75,20 +80,22 @@ Image renderDistributed(VolumeSource& vol, const Case& c, int w, int h) {
     if (comm.rank() == 0) {
       std::lock_guard<std::mutex> lk(m);
       result = f.image;
+      if (samples) *samples = double(f.samples);
     }
   });
   return result;
 }
 
-Image renderSingle(VolumeSource& vol, const Case& c, int w, int h) {
+Image renderSingle(VolumeSource& vol, const Case& c, int w, int h, double* samples = nullptr) {
   SingleProcess one;
   SceneOptions so;
   so.ghost = c.ghost;
   Scene s = loadScene(vol, so, one);
-  s.transfer = tf();
+  s.transfer = tf(c.alphaScale);
   s.lo = 0, s.hi = 1;
   Frame f;
   renderFrame(s, viewFor(s, c), w, h, c.rs, f);
+  if (samples) *samples = double(f.samples);
   return f.image;
 }
 
@@ -212,6 +219,60 @@ TEST(Distributed, JitterIsSeamlessAcrossRanks) {
   c.rs.localLattice = true;  // each brick from its own entry point: seams, and the test fails
   c.ranks = 3;
   EXPECT_GT(maxDiff(want, renderDistributed(vol, c, 48, 40)), 1.0 / 255);
+}
+
+// Spread decompositions (several bricks per rank, all over the volume, design.md §2): the
+// ranks' fragments interleave in the visibility order, and every compositor must still give
+// one process's picture, for P = 2..5, both projections and a zoomed view (bricks off screen).
+TEST(Distributed, SpreadBricksEqualOneProcessForEveryCompositor) {
+  MemoryVolume vol = blobs({23, 19, 21}, Centering::Nodal);
+  for (bool persp : {true, false})
+    for (bool zoomed : {false, true}) {
+      Case c;
+      c.perspective = persp, c.zoomed = zoomed;
+      c.rs.ert = 1.0;
+      Image want = renderSingle(vol, c, 48, 40);
+      for (int P : {2, 3, 4, 5})
+        for (int K : {2, 4})
+          for (const std::string& name : compositorNames()) {
+            c.ranks = P, c.perRank = K, c.compositor = name;
+            EXPECT_LE(maxDiff(want, renderDistributed(vol, c, 48, 40)), kRegrouped)
+                << "P=" << P << " K=" << K << " " << name << (persp ? " perspective" : " ortho")
+                << (zoomed ? " zoomed" : "");
+          }
+    }
+}
+
+// The opacity exchange's approximation: a rear brick skips tiles its front bricks made at
+// least `ert` opaque and stops the rest once front and rear together reach `ert`, so it never
+// stops before one process would and adds at most what one process leaves out past `ert`:
+// |distributed - one process| <= 1 - ert per channel (plus float regrouping). Tested at
+// thresholds where the bound is tight enough to catch a wrong skip (0.6: a tile skipped while
+// its front lets 50% through would be off by far more), and the exchange must save samples.
+TEST(Distributed, OpacityExchangeStaysWithinOneMinusErt) {
+  MemoryVolume vol = blobs({23, 19, 21}, Centering::Zonal);
+  for (double ert : {0.99, 0.9, 0.6})
+    for (bool persp : {true, false}) {
+      Case c;
+      c.perspective = persp;
+      c.rs.ert = ert;
+      c.alphaScale = 12;  // opaque enough that front bricks hide most of the rear ones
+      double one = 0;
+      Image want = renderSingle(vol, c, 48, 40, &one);
+      for (int P : {2, 3, 4, 5}) {
+        c.ranks = P, c.perRank = 4, c.compositor = "binary-swap";
+        c.opacityExchange = true;
+        double with = 0, without = 0;
+        Image got = renderDistributed(vol, c, 48, 40, &with);
+        EXPECT_LE(maxDiff(want, got), (1 - ert) + kRegrouped)
+            << "ert " << ert << " P=" << P << (persp ? " perspective" : " ortho");
+        c.opacityExchange = false;
+        Image plain = renderDistributed(vol, c, 48, 40, &without);
+        EXPECT_LE(maxDiff(want, plain), (1 - ert) + kRegrouped);
+        EXPECT_LT(with, without) << "the exchange must let rear bricks skip samples";
+        EXPECT_GE(with, one * 0.999) << "never fewer samples than one process takes";
+      }
+    }
 }
 
 }  // namespace

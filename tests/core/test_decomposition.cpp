@@ -327,3 +327,118 @@ TEST(Decomposition, RanksOwnConsecutiveBricksInsideTheirBox) {
 
 }  // namespace
 }  // namespace br
+
+namespace br {
+namespace {
+
+// Spread decompositions (design.md §2): every rank holds exactly its share, all over the volume.
+TEST(Decomposition, SpreadGivesEveryRankItsShareAllOverTheVolume) {
+  VolumeInfo v = volume({65, 40, 33});
+  for (int ranks : {1, 2, 3, 4, 5, 8})
+    for (int per : {1, 2, 4}) {
+      Decomposition d = spreadDecompose(v, ranks, per);
+      expectPartition(v, d, ranks * per);
+      EXPECT_TRUE(d.rankBoxes.empty());
+      std::vector<int> count(size_t(ranks), 0);
+      for (size_t b = 0; b < d.bricks.size(); ++b) {
+        ASSERT_GE(d.rankOf(int(b)), 0);
+        ASSERT_LT(d.rankOf(int(b)), ranks);
+        ++count[size_t(d.rankOf(int(b)))];
+      }
+      for (int r = 0; r < ranks; ++r) EXPECT_EQ(count[size_t(r)], per) << ranks << "x" << per;
+    }
+  // Two ranks of four bricks on a cube: a 2 x 2 x 2 checkerboard, no two face neighbours alike,
+  // so from any side each rank has a brick in front and one behind.
+  VolumeInfo cube = volume({33, 33, 33});
+  Decomposition d = spreadDecompose(cube, 2, 4);
+  ASSERT_EQ(d.bricks.size(), 8u);
+  for (size_t a = 0; a < 8; ++a)
+    for (size_t b = 0; b < a; ++b) {
+      int touching = 0, apart = 0;
+      for (int ax = 0; ax < 3; ++ax) {
+        const Box3i &p = d.bricks[a], &q = d.bricks[b];
+        if (p.hi[ax] == q.lo[ax] || q.hi[ax] == p.lo[ax]) ++touching;
+        if (p.hi[ax] < q.lo[ax] || q.hi[ax] < p.lo[ax]) ++apart;
+      }
+      if (touching == 1 && apart == 0)
+        EXPECT_NE(d.rankOf(int(a)), d.rankOf(int(b))) << "face neighbours " << a << ", " << b;
+    }
+}
+
+TEST(Decomposition, FragmentsAreTheMaximalRunsOfOneRank) {
+  VolumeInfo v = volume({65, 40, 33});
+  Camera cam(orbit(defaultView(v.domain()), 30, 20), 32, 32);
+  for (bool spread : {false, true}) {
+    Decomposition d = spread ? spreadDecompose(v, 3, 4) : kdDecompose(v, 3, 4);
+    std::vector<int> order = visibilityOrder(d, v, cam);
+    std::vector<Fragment> fr = fragmentsInOrder(d, order);
+    std::vector<int> joined;
+    for (size_t i = 0; i < fr.size(); ++i) {
+      for (int b : fr[i].bricks) {
+        EXPECT_EQ(d.rankOf(b), fr[i].rank);
+        joined.push_back(b);
+      }
+      if (i > 0) EXPECT_NE(fr[i].rank, fr[i - 1].rank) << "runs must be maximal";
+    }
+    EXPECT_EQ(joined, order);
+    if (!spread) EXPECT_EQ(fr.size(), 3u);  // one convex box per rank: one fragment each
+    if (spread) EXPECT_GT(fr.size(), 3u);   // bricks of a rank at several depths
+  }
+}
+
+// The regrouped order must still list, for every pixel centre's ray, the bricks it passes
+// through in the order it enters them (the only order compositing needs), from random eyes.
+TEST(Decomposition, GroupedOrderKeepsEveryPixelFrontToBack) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  VolumeInfo v = volume({40, 33, 27}, Centering::Zonal, {1, 1.5, 2}, {-20, -25, -27});
+  const int W = 36, H = 28;
+  for (auto [ranks, per] : std::vector<std::pair<int, int>>{{2, 4}, {3, 4}, {5, 2}}) {
+    Decomposition d = spreadDecompose(v, ranks, per);
+    std::vector<Box3d> world;
+    for (const auto& b : d.bricks) world.push_back(cellsToWorld(v, b));
+    for (int trial = 0; trial < 10; ++trial) {
+      View3D view = defaultView(v.domain());
+      view.viewNormal = {u(rng), u(rng), u(rng)};
+      view.viewUp = {u(rng), u(rng), u(rng)};
+      view.perspective = trial % 3 != 2;
+      view.parallelScale *= 1 + (u(rng) + 1);
+      Camera cam(view, W, H);
+      std::vector<int> kd = visibilityOrder(d, v, cam);
+      std::vector<int> order = groupedVisibilityOrder(
+          d, v, cam, kd, std::vector<Rect>(d.bricks.size(), Rect{0, 0, W, H}));
+      std::vector<int> pos(order.size(), -1);
+      for (size_t i = 0; i < order.size(); ++i) pos[size_t(order[i])] = int(i);
+      for (int p : pos) ASSERT_GE(p, 0) << "a permutation of the bricks";
+      EXPECT_LE(fragmentsInOrder(d, order).size(), fragmentsInOrder(d, kd).size());
+      for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+          Ray ray = cam.ray(x + 0.5, y + 0.5);
+          std::vector<std::pair<double, int>> hits;
+          for (size_t b = 0; b < world.size(); ++b) {
+            double t0, t1;
+            if (slab(ray.o, ray.d, world[b], t0, t1) && t1 > 0)
+              hits.push_back({std::max(t0, 0.0), int(b)});
+          }
+          std::sort(hits.begin(), hits.end());
+          for (size_t i = 1; i < hits.size(); ++i)
+            if (hits[i].first - hits[i - 1].first >= 1e-9)
+              EXPECT_LT(pos[size_t(hits[i - 1].second)], pos[size_t(hits[i].second)])
+                  << ranks << "x" << per << " trial " << trial << " pixel " << x << "," << y;
+        }
+    }
+  }
+  // The benchmark's views turn about X with the eye centred in x: bricks either side of the
+  // x = centre plane share no ray, so the two ranks' bricks regroup into fewer runs.
+  VolumeInfo cube = volume({33, 33, 33});
+  Decomposition d = spreadDecompose(cube, 2, 4);
+  View3D view = rotateAboutAxis(defaultView(cube.domain()), 0, 60);
+  Camera cam(view, 64, 60);
+  std::vector<int> kd = visibilityOrder(d, cube, cam);
+  std::vector<int> order =
+      groupedVisibilityOrder(d, cube, cam, kd, std::vector<Rect>(8, Rect{0, 0, 64, 60}));
+  EXPECT_LT(fragmentsInOrder(d, order).size(), fragmentsInOrder(d, kd).size());
+}
+
+}  // namespace
+}  // namespace br
