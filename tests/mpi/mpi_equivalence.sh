@@ -50,5 +50,17 @@ for P in 3 8; do
   timeout 120 "${MPIRUN[@]}" $P "$BR" render $vol "${common[@]}" --zoom 2.5 --out z$P.png &&
     check "P=$P zoomed, ERT on" refz.png z$P.png 3 || { fails=$((fails + 1)); echo "FAIL P=$P zoomed"; }
 done
+# The default decomposition spreads 4 bricks a rank over the volume (fragments interleave in the
+# order) and, with termination on, exchanges opacity between ranks; rear bricks then add at most
+# 1 - ert = 2.55 levels, so 3 levels, as above. The old layout (one convex box a rank) as well.
+"$BR" render $vol "${common[@]}" --out refd.png
+"$BR" render $vol "${common[@]}" --ert 1 --out refc.png
+for P in 2 3 4 5; do
+  timeout 120 "${MPIRUN[@]}" $P "$BR" render $vol "${common[@]}" --out d$P.png &&
+    check "P=$P spread, opacity exchange" refd.png d$P.png 3 || { fails=$((fails + 1)); echo "FAIL P=$P opacity exchange"; }
+  timeout 120 "${MPIRUN[@]}" $P "$BR" render $vol "${common[@]}" --ert 1 --brick-assignment contiguous \
+      --bricks-per-rank 1 --out c$P.png &&
+    check "P=$P contiguous" refc.png c$P.png 1 || { fails=$((fails + 1)); echo "FAIL P=$P contiguous"; }
+done
 echo "mpi_equivalence: $passes passed, $fails failed"
 [ $fails -eq 0 ]
