@@ -154,9 +154,11 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   for (const Box3i& box : s.decomposition.bricks)
     brickRects.push_back(screenRect(cellsToWorld(s.info, box), cam));
   std::vector<Fragment> fragments;
+  std::vector<int> kdOrder;
   std::vector<int> owners;
   std::vector<Rect> fragmentRects;
   if (distributed) {
+    kdOrder = order;
     order = groupedVisibilityOrder(s.decomposition, s.info, cam, order, brickRects);
     fragments = fragmentsInOrder(s.decomposition, order);
     for (const Fragment& fr : fragments) {
@@ -183,11 +185,16 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   std::vector<PartialImage>& partials = f.partials;
   partials.resize(s.decomposition.bricks.size());
   std::vector<MarchStats> stats(s.bricks.size());
+  double opacityWait = 0;
   if (ordered) {
-    // Front to back with the ranks' opacities: rear bricks skip what front ones hide.
-    stats.assign(
-        1, renderInVisibilityOrder({&s.bricks, &s.cells, &s.decomposition, &s.info, &cam, &fs, &rs},
-                                   occlusionGraph(order, brickRects), comm, partials));
+    // Front to back with the ranks' opacities: rear bricks skip what front ones hide. Who
+    // waits for whom follows the k-d order (the regrouped one may put bricks that share no ray
+    // before one another, which would only add waits).
+    OrderedRenderResult r =
+        renderInVisibilityOrder({&s.bricks, &s.cells, &s.decomposition, &s.info, &cam, &fs, &rs},
+                                occlusionGraph(kdOrder, brickRects), comm, partials);
+    stats.assign(1, r.stats);
+    opacityWait = r.waitSeconds;
   } else {
     tbb::parallel_for(size_t(0), s.bricks.size(), [&](size_t i) {
       const Brick& b = s.bricks[i];
@@ -197,7 +204,8 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   }
   double samples = 0;
   for (const auto& m : stats) samples += double(m.samples);
-  f.times.render = secondsSince(t);
+  // Time spent waiting for other ranks' opacity is idle time: it goes to `wait`, not `render`.
+  f.times.render = secondsSince(t) - opacityWait;
 
   // composite: this rank's bricks in shared memory, then across ranks (result on rank 0).
   t = Clock::now();
@@ -244,7 +252,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     // would mix in the sender's encoding and the transfer, which are compositing work.)
     t = Clock::now();
     comm.allreduceMax(spread, 4);
-    f.times.wait = secondsSince(t);
+    f.times.wait = opacityWait + secondsSince(t);
     t = Clock::now();
     uint64_t before = comm.bytesSent();
     f.report =

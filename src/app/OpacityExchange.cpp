@@ -12,6 +12,7 @@
 #include <map>
 
 #include "composite/Schedule.h"
+#include "core/Clock.h"
 #include "core/Error.h"
 
 namespace br {
@@ -50,10 +51,6 @@ struct Remote {
   Rect rect;
   std::vector<uint16_t> t;    // 65535 where nothing has arrived (never needed there)
   std::vector<uint8_t> have;  // per band of rect, from firstBand(rect)
-  float at(int x, int y) const {
-    return float(t[size_t(y - rect.y0) * size_t(rect.width()) + size_t(x - rect.x0)]) *
-           (1.0f / 65535.0f);
-  }
 };
 
 }  // namespace
@@ -72,6 +69,10 @@ OcclusionGraph occlusionGraph(const std::vector<int>& order, const std::vector<R
       if (area > 0 && overlap * 10 >= area) g.front[size_t(b)].push_back(f);
     }
   }
+  g.level.assign(rects.size(), 0);
+  for (int b : order)  // front bricks come first in the order, so their levels are final
+    for (int f : g.front[size_t(b)])
+      g.level[size_t(b)] = std::max(g.level[size_t(b)], g.level[size_t(f)] + 1);
   return g;
 }
 
@@ -123,8 +124,9 @@ TransmittanceBand decodeTransmittance(const Bytes& b) {
   return t;
 }
 
-MarchStats renderInVisibilityOrder(const OrderedRenderInput& in, const OcclusionGraph& g,
-                                   Communicator& comm, std::vector<PartialImage>& partials) {
+OrderedRenderResult renderInVisibilityOrder(const OrderedRenderInput& in, const OcclusionGraph& g,
+                                            Communicator& comm,
+                                            std::vector<PartialImage>& partials) {
   const Decomposition& d = *in.decomposition;
   const int me = comm.rank();
   const float ert = float(in.settings->ert);
@@ -171,8 +173,11 @@ MarchStats renderInVisibilityOrder(const OrderedRenderInput& in, const Occlusion
     }
   }
   // Drains the FIFO from the owner of f until its band `band` is in.
+  double waited = 0;
   auto await = [&](int f, int band) {
     Remote& want = remote.at(f);
+    if (want.have[size_t(band - firstBand(want.rect))]) return;
+    const auto t0 = Clock::now();
     while (!want.have[size_t(band - firstBand(want.rect))]) {
       Bytes frame = comm.recv(d.rankOf(f), kOpacityTag);
       TransmittanceBand t = decodeTransmittance(frame);
@@ -187,11 +192,17 @@ MarchStats renderInVisibilityOrder(const OrderedRenderInput& in, const Occlusion
             &t.t[size_t(y - t.region.y0) * size_t(t.region.width())], size_t(t.region.width()) * 2);
       r.have[size_t(t.band - firstBand(r.rect))] = 1;
     }
+    waited += secondsSince(t0);
   };
 
   tbb::combinable<MarchStats> acc;
-  for (int b : g.order) {
-    if (d.rankOf(b) != me) continue;
+  std::vector<float> through;  // per band, reused
+  std::vector<int> mine;       // this rank's bricks by level, then in g.order
+  for (int b : g.order)
+    if (d.rankOf(b) == me) mine.push_back(b);
+  std::stable_sort(mine.begin(), mine.end(),
+                   [&](int a, int b) { return g.level[size_t(a)] < g.level[size_t(b)]; });
+  for (int b : mine) {
     const Brick& brick = (*in.bricks)[size_t(local[size_t(b)])];
     PartialImage& out = partials[size_t(b)];
     out.brick = b;
@@ -206,6 +217,26 @@ MarchStats renderInVisibilityOrder(const OrderedRenderInput& in, const Occlusion
       const Rect R = out.rect.intersect(bandRect(band));
       for (int f : front)
         if (d.rankOf(f) != me && !g.rects[size_t(f)].intersect(R).empty()) await(f, band);
+      // The light each pixel of the band gets through the front bricks.
+      const size_t w = size_t(R.width());
+      through.assign(size_t(R.area()), 1.0f);
+      for (int f : front) {
+        const Rect o = g.rects[size_t(f)].intersect(R);
+        if (o.empty()) continue;
+        const bool own = d.rankOf(f) == me;
+        for (int y = o.y0; y < o.y1; ++y) {
+          float* t = &through[size_t(y - R.y0) * w + size_t(o.x0 - R.x0)];
+          if (own) {
+            const float* px = partials[size_t(f)].pixel(o.x0, y);
+            for (int x = o.x0; x < o.x1; ++x, px += 4) *t++ *= 1.0f - px[3];
+          } else {
+            const Remote& r = remote.at(f);
+            const uint16_t* q =
+                &r.t[size_t(y - r.rect.y0) * size_t(r.rect.width()) + size_t(o.x0 - r.rect.x0)];
+            for (int x = o.x0; x < o.x1; ++x) *t++ *= float(*q++) * (1.0f / 65535.0f);
+          }
+        }
+      }
       tbb::parallel_for(tbb::blocked_range2d<int>(R.y0, R.y1, kSkipTile, R.x0, R.x1, kSkipTile),
                         [&](const tbb::blocked_range2d<int>& r) {
                           for (int y0 = r.rows().begin(); y0 < r.rows().end(); y0 += kSkipTile)
@@ -215,16 +246,9 @@ MarchStats renderInVisibilityOrder(const OrderedRenderInput& in, const Occlusion
                               // The most light any pixel of the tile gets through the front bricks.
                               float maxFront = 0;
                               for (int y = tile.y0; y < tile.y1; ++y)
-                                for (int x = tile.x0; x < tile.x1; ++x) {
-                                  float t = 1;
-                                  for (int f : front) {
-                                    if (!g.rects[size_t(f)].intersect({x, y, x + 1, y + 1}).empty())
-                                      t *= d.rankOf(f) == me
-                                               ? 1.0f - partials[size_t(f)].pixel(x, y)[3]
-                                               : remote.at(f).at(x, y);
-                                  }
-                                  maxFront = std::max(maxFront, t);
-                                }
+                                for (int x = tile.x0; x < tile.x1; ++x)
+                                  maxFront = std::max(
+                                      maxFront, through[size_t(y - R.y0) * w + size_t(x - R.x0)]);
                               const float thr = tileThreshold(ert, maxFront);
                               if (thr <= 0.0f) continue;  // hidden: stays transparent
                               MarchParams q = p;
@@ -238,12 +262,13 @@ MarchStats renderInVisibilityOrder(const OrderedRenderInput& in, const Occlusion
   }
   // Every band this rank was sent was awaited by one of its bricks (the same rule on both
   // sides), so nothing is left for the next frame.
-  MarchStats total;
+  OrderedRenderResult result;
+  result.waitSeconds = waited;
   acc.combine_each([&](const MarchStats& m) {
-    total.samples += m.samples;
-    total.rays += m.rays;
+    result.stats.samples += m.samples;
+    result.stats.rays += m.rays;
   });
-  return total;
+  return result;
 }
 
 }  // namespace br

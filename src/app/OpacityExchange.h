@@ -29,6 +29,7 @@ struct OcclusionGraph {
   std::vector<int> order;               // bricks front to back
   std::vector<Rect> rects;              // per brick: its partial image's rectangle
   std::vector<std::vector<int>> front;  // per brick
+  std::vector<int> level;               // per brick: 0 without front bricks, else 1 + their max
 };
 OcclusionGraph occlusionGraph(const std::vector<int>& order, const std::vector<Rect>& rects);
 
@@ -61,14 +62,21 @@ struct OrderedRenderInput {
   const RenderSettings* settings;
 };
 
+struct OrderedRenderResult {
+  MarchStats stats;
+  double waitSeconds = 0;  // idle, waiting for other ranks' bands (load imbalance, not work)
+};
+
 // Collective over comm. Renders this rank's bricks into partials[brick id] (reset to each
-// brick's rectangle) in visibility order, exchanging transmittance bands with the other ranks
-// (rs.ert < 1). The picture differs from one process by at most 1 - ert per channel, the
-// bound early termination already has between bricks (design.md §4). Cannot deadlock: sends
-// never wait, and a rank only ever waits for a band of a brick earlier in the order, whose
-// owner renders its own bricks in that same order. Every message sent in a frame is received
-// in it. Returns this rank's sampling counts.
-MarchStats renderInVisibilityOrder(const OrderedRenderInput& in, const OcclusionGraph& g,
-                                   Communicator& comm, std::vector<PartialImage>& partials);
+// brick's rectangle), exchanging transmittance bands with the other ranks (rs.ert < 1). The
+// picture differs from one process by at most 1 - ert per channel, the bound early
+// termination already has between bricks (design.md §4). Each rank renders its bricks by
+// level (the longest chain of front bricks before it, so that both ranks work on one depth
+// at a time), then in g.order; within a brick, bands top to bottom. Cannot deadlock: sends
+// never wait, and a band only waits for bands of bricks of a lower level, which their owners
+// render before anything of this level. Every message sent in a frame is received in it.
+OrderedRenderResult renderInVisibilityOrder(const OrderedRenderInput& in, const OcclusionGraph& g,
+                                            Communicator& comm,
+                                            std::vector<PartialImage>& partials);
 
 }  // namespace br

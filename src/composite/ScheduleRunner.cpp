@@ -78,7 +78,7 @@ std::vector<int> firstPositionsOf(const std::vector<int>& owners, int ranks) {
 
 void runSchedule(Communicator& comm, const Schedule& s,
                  const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,
-                 const std::vector<Rect>& rects, Image& out) {
+                 const std::vector<Rect>& rects, Image& out, ScheduleBuffers* reuse) {
   // Checks on data identical on every rank throw on every rank alike, before any message.
   const int P = comm.size();
   const int F = int(owners.size());
@@ -101,7 +101,11 @@ void runSchedule(Communicator& comm, const Schedule& s,
   // The data of each position this rank holds: its image in `mine` until the first round
   // rewrites it into held[p], whose rect is always ext[p]. Only this rank's thread touches them.
   std::vector<const PartialImage*> cur(static_cast<size_t>(F), nullptr);
-  std::vector<PartialImage> held(static_cast<size_t>(F));
+  ScheduleBuffers own;
+  ScheduleBuffers& buffers = reuse ? *reuse : own;
+  std::vector<PartialImage>& held = buffers.held;
+  std::vector<PartialImage>& spare = buffers.spare;
+  if (held.size() < size_t(F)) held.resize(size_t(F)), spare.resize(size_t(F));
   for (int p = 0, i = 0; p < F; ++p)
     if (held_by_me(p)) cur[size_t(p)] = mine[size_t(i++)];
   std::deque<Bytes> local;  // this round's frames between two positions of this rank, in order
@@ -133,10 +137,10 @@ void runSchedule(Communicator& comm, const Schedule& s,
       PartialImage& h = held[size_t(p)];
       if (cur[size_t(p)] == &h && h.rect == pNext && contains(round.keep[size_t(p)], h.rect))
         continue;
-      PartialImage buf;
+      PartialImage& buf = spare[size_t(p)];  // reset keeps its memory: no page faults when warm
       buf.reset(pNext);
       copyPixels(*cur[size_t(p)], viewOf(buf), clipRect(ext[size_t(p)], round.keep[size_t(p)]));
-      h = std::move(buf);
+      std::swap(h, buf);
       cur[size_t(p)] = &h;
     }
     for (const Transfer& t : round.transfers) {

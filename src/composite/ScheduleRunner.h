@@ -36,10 +36,14 @@ std::vector<int> firstPositionsOf(const std::vector<int>& owners, int ranks);
 // round go in the order of the round's transfer list on both sides, so the FIFO per (sender,
 // tag) pairs them.
 // Ownership: `mine` is only read; every frame sent is owned by comm until delivered; the rank's
-// working buffers live only inside this call.
+// working buffers are `reuse`'s (kept by the caller between calls, so that a frame's multi-MiB
+// buffers are not freshly faulted in every time) or, without it, live only inside this call.
+struct ScheduleBuffers {
+  std::vector<PartialImage> held, spare;  // per position; contents meaningless between calls
+};
 void runSchedule(Communicator& comm, const Schedule& s,
                  const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,
-                 const std::vector<Rect>& rects, Image& out);
+                 const std::vector<Rect>& rects, Image& out, ScheduleBuffers* reuse = nullptr);
 
 // The last schedule a compositor instance built; frames of one run share P and the image size.
 // Per instance, hence per rank: a Compositor instance belongs to one rank (not shared).

@@ -38,13 +38,14 @@ class ScheduledCompositor final : public Compositor {
     CompositeReport report{name(), "", costs_,
                            predictLocalSeconds(rects, width, height, costs_) +
                                predictSeconds(s, costs_, f, rank0)};
-    runSchedule(comm, s, mine, owners, rects, out);
+    runSchedule(comm, s, mine, owners, rects, out, &buffers_);
     return report;
   }
 
  private:
   const ScheduleEntry& entry_;  // an entry of scheduleRegistry(), which lives for the program
   ScheduleCache cache_;
+  ScheduleBuffers buffers_;  // this rank's working images, kept between frames
   bool measured_ = false;
   CommCosts costs_;
 };
