@@ -33,7 +33,7 @@ class AutoCompositor final : public Compositor {
     }
     const double f = meanActiveFraction(comm, mine, F, width, height);
     const int root = firstPositionsOf(owners, comm.size())[0];
-    CompositorChoice c = chooseCompositor(F, width, height, f, costs_, root);
+    CompositorChoice c = chooseCompositor(F, width, height, f, costs_, root, &owners);
     std::unique_ptr<Compositor>& chosen = chosen_[c.name];
     if (!chosen) chosen = makeScheduledCompositor(scheduleEntry(c.name), &costs_);
     CompositeReport report =

@@ -29,28 +29,37 @@ std::string ms(double s) {
 
 }  // namespace
 
-double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0Position) {
+double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0Position,
+                      const std::vector<int>* owners) {
   BR_CHECK(rank0Position >= 0 && rank0Position < s.ranks);
   f = std::clamp(f, 0.0, 1.0);
   auto density = [&](double g) { return 1.0 - std::pow(1.0 - f, g); };
   const size_t P = size_t(s.ranks);
+  if (owners) BR_CHECK_EQ(owners->size(), P);
+  // Who does a position's work: itself, or with fragments the rank holding it.
+  auto rankOf = [&](size_t p) { return owners ? size_t((*owners)[p]) : p; };
+  size_t R = P;
+  if (owners) R = size_t(*std::max_element(owners->begin(), owners->end())) + 1;
   std::vector<double> g(P, 1.0);  // partials composited in each position's data
   double total = 0;
   for (const Round& round : s.rounds) {
-    std::vector<Load> load(P);
+    std::vector<Load> load(R);
     std::vector<double> next(P, 0.0);
     for (size_t p = 0; p < P; ++p)
       if (!round.keep[p].empty()) {
         next[p] = g[p];
-        load[p].pixelsCopied += double(round.keep[p].area()) * density(g[p]);
+        load[rankOf(p)].pixelsCopied += double(round.keep[p].area()) * density(g[p]);
       }
     for (const Transfer& t : round.transfers) {
       const double active = double(t.region.area()) * density(g[size_t(t.from)]);
       const double bytes = kBytesPerActivePixel * active + kMessageOverheadBytes;
-      Load& in = load[size_t(t.to)];
-      Load& out = load[size_t(t.from)];
-      out.msgOut += 1, out.bytesOut += bytes, out.pixelsCopied += active;
-      in.msgIn += 1, in.bytesIn += bytes, in.pixelsIn += active;
+      Load& in = load[rankOf(size_t(t.to))];
+      Load& out = load[rankOf(size_t(t.from))];
+      out.pixelsCopied += active, in.pixelsIn += active;
+      if (&in != &out) {  // between two positions of one rank no message
+        out.msgOut += 1, out.bytesOut += bytes;
+        in.msgIn += 1, in.bytesIn += bytes;
+      }
       next[size_t(t.to)] += g[size_t(t.from)];
     }
     double worst = 0;
@@ -62,7 +71,7 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
   for (size_t p = 0; p < P; ++p) {
     const double active = double(s.owned[p].area()) * density(g[p]);
     gather.pixelsCopied = std::max(gather.pixelsCopied, active);  // in parallel: the slowest
-    if (int(p) == rank0Position || s.owned[p].empty()) continue;
+    if (rankOf(p) == rankOf(size_t(rank0Position)) || s.owned[p].empty()) continue;
     gather.msgIn += 1;
     gather.bytesIn += kBytesPerActivePixel * active + kMessageOverheadBytes;
     gather.pixelsIn += active;
@@ -83,12 +92,12 @@ double predictLocalSeconds(const std::vector<Rect>& rects, int width, int height
 }
 
 CompositorChoice chooseCompositor(int ranks, int width, int height, double f, const CommCosts& c,
-                                  int rank0Position) {
+                                  int rank0Position, const std::vector<int>* owners) {
   std::vector<std::pair<std::string, double>> predicted;
   for (const std::string& name : scheduledAlgorithms())
     predicted.emplace_back(
         name, predictSeconds(scheduleByName(name, ranks, width, height, rank0Position), c, f,
-                             rank0Position));
+                             rank0Position, owners));
   size_t best = 0;
   for (size_t i = 1; i < predicted.size(); ++i)
     if (predicted[i].second < predicted[best].second) best = i;

@@ -43,8 +43,10 @@ double meanActiveFraction(Communicator& comm, const std::vector<const PartialIma
 // pixels from a sender whose data composites g partials carries A * d(g) active pixels, with d(g) =
 // 1 - (1 - f)^g; g adds up along the schedule. Messages that the executor skips because the
 // sender's bricks miss the region are not modelled (the model is blind to rects).
+// With `owners` (fragments: owners[p] is the rank holding position p), a round costs each rank
+// the sum over its positions, and a transfer between two positions of one rank sends no message.
 double predictSeconds(const Schedule& s, const CommCosts& c, double activeFraction,
-                      int rank0Position);
+                      int rank0Position, const std::vector<int>* owners = nullptr);
 
 // Predicted seconds of the compositing that precedes any schedule, on the slowest rank: each rank
 // copies its partial over rects[rank] into the image it composites, and rank 0 first clears the
@@ -61,6 +63,7 @@ struct CompositorChoice {
 // The scheduled algorithm (scheduledAlgorithms()) with the least predicted time; ties go to the
 // first listed. A pure function: identical inputs on every rank give an identical choice.
 CompositorChoice chooseCompositor(int ranks, int width, int height, double activeFraction,
-                                  const CommCosts& c, int rank0Position);
+                                  const CommCosts& c, int rank0Position,
+                                  const std::vector<int>* owners = nullptr);
 
 }  // namespace br

@@ -37,7 +37,7 @@ class ScheduledCompositor final : public Compositor {
     // its partial (and rank 0's clearing of the output) before the schedule, then the schedule.
     CompositeReport report{name(), "", costs_,
                            predictLocalSeconds(rects, width, height, costs_) +
-                               predictSeconds(s, costs_, f, rank0)};
+                               predictSeconds(s, costs_, f, rank0, &owners)};
     runSchedule(comm, s, mine, owners, rects, out, &buffers_);
     return report;
   }

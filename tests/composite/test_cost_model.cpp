@@ -29,6 +29,22 @@ TEST(CostModel, LatencyOnlyCountsMessagesOnTheCriticalPath) {
   }
 }
 
+// Fragments: positions held by one rank add up on it, and transfers between them cost only
+// their blend. Reduce over 4 positions, rank 0 holding the root and position 1: 2 messages in.
+TEST(CostModel, PositionsOfOneRankShareItsTimeAndNeedNoMessages) {
+  const CommCosts latency{1.0, 0.0, 0.0};
+  const std::vector<int> owners = {0, 0, 1, 1};
+  EXPECT_DOUBLE_EQ(predictSeconds(reduceSchedule(4, 64, 64, 0), latency, 0.5, 0), 3);
+  EXPECT_DOUBLE_EQ(predictSeconds(reduceSchedule(4, 64, 64, 0), latency, 0.5, 0, &owners), 2);
+  // Blend only: rank 0 blends all three other positions' pixels in either model, but with
+  // owners {0, 1, 0, 1} direct-send's tiles put two positions' blending on each rank.
+  const CommCosts blend{0.0, 0.0, 1.0};
+  const std::vector<int> alternate = {0, 1, 0, 1};
+  const double one = predictSeconds(directSendSchedule(4, 64, 64), blend, 1.0, 0);
+  const double two = predictSeconds(directSendSchedule(4, 64, 64), blend, 1.0, 0, &alternate);
+  EXPECT_GT(two, one);
+}
+
 TEST(CostModel, BandwidthOnlyCountsActiveBytes) {
   // Two ranks, reduce, every pixel active: one 16-byte-a-pixel image plus the 40-byte framing.
   const CommCosts bandwidth{0.0, 1.0, 0.0};
