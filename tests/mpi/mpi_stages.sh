@@ -8,7 +8,8 @@
 # (render_s_max - render_s_min): the barrier cannot release it before the slow rank arrives, and
 # the half allows for the two ranks starting the frame up to (gap / 2) apart on a loaded machine;
 # the gap itself is ~60 ms here against scheduling slices of a few ms. Charging that idle time to
-# `composite`, as brickray did before, or to nothing fails it.
+# `composite`, as brickray did before, or to nothing fails it. It takes the contiguous layout (one
+# box a rank): the default spread layout gives every rank bricks on both sides, balancing it.
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh" "$1"
 fails=0 passes=0
@@ -49,7 +50,8 @@ for P in 2 3; do
 done
 echo '{"focus":[0,0,0.5],"viewNormal":[1,0,0],"viewUp":[0,1,0],"imageZoom":4}' > half.json
 if timeout 120 "${MPIRUN[@]}" 2 "$BR" bench builtin:marschner-lobb:64 --size 256x256 --frames 3 \
-    --threads 1 --ert 1 -q --view half.json --compositor binary-swap --stats unbalanced.json; then
+    --threads 1 --ert 1 -q --view half.json --compositor binary-swap --stats unbalanced.json \
+    --brick-assignment contiguous --bricks-per-rank 1; then
   check "P=2 unbalanced" unbalanced.json "$sane"'
 if not s["samples_per_rank_min"] < 0.01 * s["samples_per_rank_max"]:
     errs.append("the off-screen rank sampled %r of %r: the view does not unbalance" % (s["samples_per_rank_min"], s["samples_per_rank_max"]))
