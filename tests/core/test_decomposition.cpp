@@ -360,8 +360,9 @@ TEST(Decomposition, SpreadGivesEveryRankItsShareAllOverTheVolume) {
         if (p.hi[ax] == q.lo[ax] || q.hi[ax] == p.lo[ax]) ++touching;
         if (p.hi[ax] < q.lo[ax] || q.hi[ax] < p.lo[ax]) ++apart;
       }
-      if (touching == 1 && apart == 0)
+      if (touching == 1 && apart == 0) {
         EXPECT_NE(d.rankOf(int(a)), d.rankOf(int(b))) << "face neighbours " << a << ", " << b;
+      }
     }
 }
 
@@ -378,11 +379,16 @@ TEST(Decomposition, FragmentsAreTheMaximalRunsOfOneRank) {
         EXPECT_EQ(d.rankOf(b), fr[i].rank);
         joined.push_back(b);
       }
-      if (i > 0) EXPECT_NE(fr[i].rank, fr[i - 1].rank) << "runs must be maximal";
+      if (i > 0) {
+        EXPECT_NE(fr[i].rank, fr[i - 1].rank) << "runs must be maximal";
+      }
     }
     EXPECT_EQ(joined, order);
-    if (!spread) EXPECT_EQ(fr.size(), 3u);  // one convex box per rank: one fragment each
-    if (spread) EXPECT_GT(fr.size(), 3u);   // bricks of a rank at several depths
+    if (spread) {
+      EXPECT_GT(fr.size(), 3u);  // bricks of a rank at several depths
+    } else {
+      EXPECT_EQ(fr.size(), 3u);  // one convex box per rank: one fragment each
+    }
   }
 }
 
@@ -422,9 +428,10 @@ TEST(Decomposition, GroupedOrderKeepsEveryPixelFrontToBack) {
           }
           std::sort(hits.begin(), hits.end());
           for (size_t i = 1; i < hits.size(); ++i)
-            if (hits[i].first - hits[i - 1].first >= 1e-9)
+            if (hits[i].first - hits[i - 1].first >= 1e-9) {
               EXPECT_LT(pos[size_t(hits[i - 1].second)], pos[size_t(hits[i].second)])
                   << ranks << "x" << per << " trial " << trial << " pixel " << x << "," << y;
+            }
         }
     }
   }
