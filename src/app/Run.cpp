@@ -144,7 +144,7 @@ void validate(Options& o) {
     throw UsageError("--opacity-unit must be a positive number (0: the minimum spacing)");
   if (o.threads < 0 || o.threads > 4096) throw UsageError("--threads must be between 0 and 4096");
   if (o.scene.bricksPerRank < 0 || o.scene.bricksPerRank > 4096)
-    throw UsageError("--bricks-per-rank must be between 1 and 4096 (0: the default)");
+    throw UsageError("--bricks-per-rank must be between 1 and 4096");
   oneOf("--brick-assignment", o.assignment, {"spread", "contiguous"});
   o.scene.assignment =
       o.assignment == "contiguous" ? BrickAssignment::Contiguous : BrickAssignment::Spread;

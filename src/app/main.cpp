@@ -40,7 +40,8 @@ void addCommon(CLI::App* c, br::Options& o) {
   c->add_option("--background", o.background, "R,G,B in 0..1 or #rrggbb");
   c->add_option("--threads", o.threads, "threads per rank (default: all cores)");
   c->add_option("--bricks-per-rank", o.scene.bricksPerRank,
-                "bricks per rank (k-d split; default 1 for one rank, 4 with more)");
+                "bricks per rank (k-d split; default 1 for one rank, 4 with more)")
+      ->check(CLI::Range(1, 4096));  // not given: 0, the default
   c->add_option("--brick-assignment", o.assignment,
                 "spread|contiguous: each rank's bricks all over the volume (default) or one box");
   c->add_option("--opacity-exchange", o.opacityExchange,
