@@ -237,25 +237,29 @@ OrderedRenderResult renderInVisibilityOrder(const OrderedRenderInput& in, const 
           }
         }
       }
-      tbb::parallel_for(tbb::blocked_range2d<int>(R.y0, R.y1, kSkipTile, R.x0, R.x1, kSkipTile),
-                        [&](const tbb::blocked_range2d<int>& r) {
-                          for (int y0 = r.rows().begin(); y0 < r.rows().end(); y0 += kSkipTile)
-                            for (int x0 = r.cols().begin(); x0 < r.cols().end(); x0 += kSkipTile) {
-                              const Rect tile{x0, y0, std::min(x0 + kSkipTile, r.cols().end()),
-                                              std::min(y0 + kSkipTile, r.rows().end())};
-                              // The most light any pixel of the tile gets through the front bricks.
-                              float maxFront = 0;
-                              for (int y = tile.y0; y < tile.y1; ++y)
-                                for (int x = tile.x0; x < tile.x1; ++x)
-                                  maxFront = std::max(
-                                      maxFront, through[size_t(y - R.y0) * w + size_t(x - R.x0)]);
-                              const float thr = tileThreshold(ert, maxFront);
-                              if (thr <= 0.0f) continue;  // hidden: stays transparent
-                              MarchParams q = p;
-                              q.ert = thr;
-                              marchTile(q, tile, out, acc.local(), in.settings->simd);
-                            }
-                        });
+      // Tiles on a fixed grid from the band's corner, whatever the threads' split: each pixel's
+      // threshold, and so the picture, must not depend on how TBB divides the work.
+      const int tilesX = (R.width() + kSkipTile - 1) / kSkipTile;
+      const int tilesY = (R.height() + kSkipTile - 1) / kSkipTile;
+      tbb::parallel_for(tbb::blocked_range2d<int>(0, tilesY, 0, tilesX), [&](const tbb::
+                                                                                 blocked_range2d<
+                                                                                     int>& r) {
+        for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+          for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
+            const int x0 = R.x0 + tx * kSkipTile, y0 = R.y0 + ty * kSkipTile;
+            const Rect tile{x0, y0, std::min(x0 + kSkipTile, R.x1), std::min(y0 + kSkipTile, R.y1)};
+            // The most light any pixel of the tile gets through the front bricks.
+            float maxFront = 0;
+            for (int y = tile.y0; y < tile.y1; ++y)
+              for (int x = tile.x0; x < tile.x1; ++x)
+                maxFront = std::max(maxFront, through[size_t(y - R.y0) * w + size_t(x - R.x0)]);
+            const float thr = tileThreshold(ert, maxFront);
+            if (thr <= 0.0f) continue;  // hidden: stays transparent
+            MarchParams q = p;
+            q.ert = thr;
+            marchTile(q, tile, out, acc.local(), in.settings->simd);
+          }
+      });
       for (const Audience& a : audience(b, band))
         comm.send(a.rank, kOpacityTag, encodeTransmittance(out, b, band, a.region));
     }
