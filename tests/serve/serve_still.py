@@ -19,8 +19,11 @@ start = ['--size', '160x120', '--colormap', 'viridis', '--opacity', 'ramp:0.1,0.
          '--azimuth', '30', '--elevation', '20', '--threads', '1' if ranks > 1 else '2']
 
 
+FIXED = []  # the engine's info.fixedArgs: start options the state does not carry (--ghost)
+
+
 def render(args, out):
-    cmd = [exe, 'render', INPUT] + args + ['-o', out, '-q', '-f']
+    cmd = [exe, 'render', INPUT] + args + FIXED + ['-o', out, '-q', '-f']
     if ranks > 1:
         cmd = MPIRUN + [str(ranks)] + cmd
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
@@ -67,6 +70,8 @@ def still_of(e, name):
 label = 'P=%d' % ranks
 e = Engine(exe, [INPUT] + start, ranks=ranks)
 try:
+    FIXED += json.loads(e.get(e.url('/info.json'))[2])['fixedArgs']
+    check(label + ': info.fixedArgs names the ghost the engine loaded', '--ghost' in FIXED, FIXED)
     ok, served = still_of(e, 'served0.png')
     check(label + ': /still.png is a PNG', ok)
     done, err = render(start, os.path.join(tmp, 'cli0.png'))
