@@ -74,24 +74,32 @@ def run(n, base):
 
 try:
     time.sleep(0.5)
-    fds0 = fd_count(pid)
     run(1000, 0)  # warm-up: buffers of every size, the caches, the allocator's arenas
     time.sleep(1)
     rss0 = rss_bytes(pid)
+    fds0 = fd_count(pid)  # after the warm-up too: what the engine opens once is no leak
     t0 = time.time()
     run(10000, 1000)
     took = time.time() - t0
     time.sleep(1.5)
     st, _, _ = e.get(e.url('/state.json'))
     rss1 = rss_bytes(pid)
+    # The engine closes the last request's socket as it answers; give that a moment (a leak of
+    # one descriptor a connection would show 20 to 120 here: 20 sockets and 100 requests).
     fds1 = fd_count(pid)
+    for _ in range(30):
+        if fds1 <= fds0:
+            break
+        time.sleep(0.1)
+        fds1 = fd_count(pid)
     growth = (rss1 - rss0) / 2 ** 20
     print('      10,000 messages in %.1f s; %d frames and %d text messages received; RSS %.1f -> '
           '%.1f MiB; fds %d -> %d' % (took, counts['frames'], counts['text'], rss0 / 2 ** 20,
                                       rss1 / 2 ** 20, fds0, fds1))
     check('the engine still serves after the soak', st == 200, st)
     check('RSS grew by less than 10 MiB over 10,000 messages (%.2f MiB)' % growth, growth < 10)
-    check('no file descriptor leaked (%d before, %d after)' % (fds0, fds1), fds1 <= fds0)
+    check('no file descriptor leaked (%d before, %d after)' % (fds0, fds1), fds1 <= fds0,
+          sorted(os.readlink('/proc/%d/fd/%s' % (pid, f)) for f in os.listdir('/proc/%d/fd' % pid)))
 finally:
     rc, took = e.stop()
     check('SIGTERM: exit 0 within 5 s', rc == 0 and took < 5, (rc, took))
