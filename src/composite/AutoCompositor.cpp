@@ -15,13 +15,6 @@ namespace {
 class AutoCompositor final : public Compositor {
  public:
   std::string name() const override { return "auto"; }
-  CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                            const std::vector<int>& order, const std::vector<Rect>& rects,
-                            int width, int height, Image& out) override {
-    positionsOf(order, comm.size());
-    return compositeFragments(comm, {&mine}, order, rectsByPosition(order, rects), width, height,
-                              out);
-  }
   CompositeReport compositeFragments(Communicator& comm,
                                      const std::vector<const PartialImage*>& mine,
                                      const std::vector<int>& owners, const std::vector<Rect>& rects,

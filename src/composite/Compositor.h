@@ -30,20 +30,19 @@ class Compositor {
   // receives the composited image; other ranks leave `out` untouched.
   // Ownership: `mine` is only read and may be freed once this returns; every buffer sent is
   // owned by the communicator until delivered.
-  virtual CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                                    const std::vector<int>& order, const std::vector<Rect>& rects,
-                                    int width, int height, Image& out) = 0;
+  // Runs compositeFragments with one position per rank.
+  CompositeReport composite(Communicator& comm, const PartialImage& mine,
+                            const std::vector<int>& order, const std::vector<Rect>& rects,
+                            int width, int height, Image& out);
   // The general case, where a rank may hold several runs of the visibility order (fragments of
   // a spread decomposition, design.md §5): position p (front to back) is held by rank owners[p]
   // over rects[p], every rank holds at least one position, and `mine` are this rank's
-  // positions' images in order of position. Identical owners and rects on every rank. The
-  // default runs `composite` when each rank holds exactly one position and throws
-  // InternalError otherwise; the scheduled compositors and auto run any layout.
+  // positions' images in order of position. Identical owners and rects on every rank.
   virtual CompositeReport compositeFragments(Communicator& comm,
                                              const std::vector<const PartialImage*>& mine,
                                              const std::vector<int>& owners,
                                              const std::vector<Rect>& rects, int width, int height,
-                                             Image& out);
+                                             Image& out) = 0;
 };
 
 // The layout of `composite` (one image per rank, `order`, rects by rank) as fragments: owners

@@ -1,6 +1,7 @@
 // The compositors by name (as IceT's select.c picks its strategies): the schedule registry,
 // one entry per algorithm file, and "auto", which chooses among its entries per frame.
 #include "composite/Algorithms.h"
+#include "composite/ScheduleRunner.h"
 #include "core/Error.h"
 
 namespace br {
@@ -51,21 +52,12 @@ std::vector<Rect> rectsByPosition(const std::vector<int>& order, const std::vect
   return out;
 }
 
-CompositeReport Compositor::compositeFragments(Communicator& comm,
-                                               const std::vector<const PartialImage*>& mine,
-                                               const std::vector<int>& owners,
-                                               const std::vector<Rect>& rects, int width,
-                                               int height, Image& out) {
-  // Identical owners on every rank: every rank throws alike, before any message.
-  if (owners.size() != size_t(comm.size()))
-    throw InternalError("the " + name() + " compositor composites one partial image per rank");
-  BR_CHECK_EQ(mine.size(), size_t(1));
-  std::vector<Rect> byRank(owners.size());
-  for (size_t p = 0; p < owners.size(); ++p) {
-    BR_CHECK(owners[p] >= 0 && owners[p] < comm.size());
-    byRank[size_t(owners[p])] = rects[p];
-  }
-  return composite(comm, *mine[0], owners, byRank, width, height, out);
+CompositeReport Compositor::composite(Communicator& comm, const PartialImage& mine,
+                                      const std::vector<int>& order, const std::vector<Rect>& rects,
+                                      int width, int height, Image& out) {
+  positionsOf(order, comm.size());  // checks that order lists every rank once
+  return compositeFragments(comm, {&mine}, order, rectsByPosition(order, rects), width, height,
+                            out);
 }
 
 std::unique_ptr<Compositor> makeCompositor(const std::string& name) {

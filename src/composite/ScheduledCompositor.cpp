@@ -13,13 +13,6 @@ class ScheduledCompositor final : public Compositor {
     if (costs) costs_ = *costs, measured_ = true;
   }
   std::string name() const override { return entry_.name; }
-  CompositeReport composite(Communicator& comm, const PartialImage& mine,
-                            const std::vector<int>& order, const std::vector<Rect>& rects,
-                            int width, int height, Image& out) override {
-    positionsOf(order, comm.size());
-    return compositeFragments(comm, {&mine}, order, rectsByPosition(order, rects), width, height,
-                              out);
-  }
   CompositeReport compositeFragments(Communicator& comm,
                                      const std::vector<const PartialImage*>& mine,
                                      const std::vector<int>& owners, const std::vector<Rect>& rects,
