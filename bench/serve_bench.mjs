@@ -18,6 +18,14 @@ const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const med = (a) => { const s = [...a].sort((x, y) => x - y); return s.length ? s[Math.floor((s.length - 1) / 2)] : NaN; };
 const pct = (a, q) => { const s = [...a].sort((x, y) => x - y); return s[Math.min(s.length - 1, Math.ceil(q * s.length) - 1)]; };
 const results = [];
+// src/core/Camera.cpp's rotate: v about the unit axis e_axis by deg degrees (Rodrigues).
+function rotateAbout(v, axis, deg) {
+  const k = [0, 0, 0]; k[axis] = 1;
+  const a = deg * Math.PI / 180, c = Math.cos(a), s = Math.sin(a);
+  const kv = [k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]];
+  const d = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
+  return v.map((x, j) => x * c + kv[j] * s + k[j] * d * (1 - c));
+}
 
 await L.main(async () => {
   const browser = await L.launch();
@@ -36,6 +44,7 @@ await L.main(async () => {
     await page.evaluate(() => document.getElementById('panel').classList.add('hidden'));
     await L.waitStill(page, 1, 300);
     await sleep(500);
+    const view0 = await page.evaluate(() => structuredClone(window.brickray.state.view));
     // Warm-up drag (the engine's resolution control settles), then the measured drag.
     const cx = W / 2, cy = H / 2, r = Math.min(W, H) / 5;
     async function dragFor(ms) {
@@ -61,16 +70,35 @@ await L.main(async () => {
     const dragFps = inter.length / ((t1 - t0) / 1000);
     // Still latency: an arrow key (a 10-degree turn, sent as a non-interactive state) until the
     // full-size still is drawn, five times.
-    const stillMs = [];
+    const stillMs = [], losslessMs = [];
     for (let i = 0; i < 5; ++i) {
       await page.evaluate(() => { window.brickray.frameLog = []; });
       const k0 = await page.evaluate(() => performance.now());
       await page.keyboard.press('ArrowRight');
-      await page.waitForFunction(() => window.brickray.frameLog.some((f) => f.header.still), { timeout: 120000, polling: 5 });
+      await page.waitForFunction(() => window.brickray.frameLog.some((f) => f.header.still && f.header.lossless), { timeout: 120000, polling: 5 });
       stillMs.push(await page.evaluate((k) => window.brickray.frameLog.find((f) => f.header.still).t - k, k0));
+      losslessMs.push(await page.evaluate((k) => window.brickray.frameLog.find((f) => f.header.still && f.header.lossless).t - k, k0));
       await sleep(300);
     }
     const stillHeader = await page.evaluate(() => window.brickray.lastFrame);
+    // Stills at brickray bench's own views (every 4th of its 36: the start view turned about X,
+    // then about Y, as src/app/Run.cpp does), each against the bench's frame time at that view:
+    // a view's cost is its own (the arrow-key views above cost more samples than the bench's
+    // mean), so latency minus that view's bench frame is what the engine and the page add.
+    const atViews = [];
+    for (let i = 0; i < bench.frame_s.length; i += 4) {
+      const nx = Math.floor(bench.frame_s.length / 2), ny = bench.frame_s.length - nx;
+      const [axis, deg] = i < nx ? [0, 360 * (i + 1) / nx] : [1, 360 * (i - nx + 1) / ny];
+      const view = { ...view0, viewNormal: rotateAbout(view0.viewNormal, axis, deg), viewUp: rotateAbout(view0.viewUp, axis, deg) };
+      await page.evaluate(() => { window.brickray.frameLog = []; });
+      const k0 = await page.evaluate((v) => { const t = performance.now(); window.brickray.change({ view: v }, false); return t; }, view);
+      await page.waitForFunction(() => window.brickray.frameLog.some((f) => f.header.still && f.header.lossless), { timeout: 120000, polling: 5 });
+      const [f, g] = await page.evaluate(() => [window.brickray.frameLog.find((x) => x.header.still), window.brickray.frameLog.find((x) => x.header.still && x.header.lossless)]);
+      atViews.push({ view: i, latency_ms: f.t - k0, lossless_ms: g.t - k0, bench_frame_ms: bench.frame_s[i] * 1000, frame_ms: f.header.stats.frame_s * 1000,
+                     jpeg_encode_ms: f.header.stats.encode_s * 1000, png_encode_ms: g.header.stats.encode_s * 1000 });
+      await sleep(300);
+    }
+    const excess = atViews.map((x) => x.latency_ms - x.bench_frame_ms);
     await page.close();
     await engine.proc.kill('SIGTERM');
     await sleep(2000);
@@ -83,12 +111,20 @@ await L.main(async () => {
       interactive_bytes_median: med(h.map((x) => x.stats.bytes)), interactive_encode_ms_median: med(h.map((x) => x.stats.encode_s * 1000)),
       interactive_frame_ms_median: med(h.map((x) => x.stats.frame_s * 1000)),
       still_latency_ms: { median: med(stillMs), p95: pct(stillMs, 0.95), all: stillMs.map((x) => Math.round(x)) },
+      lossless_still_latency_ms: { median: med(losslessMs), p95: pct(losslessMs, 0.95) },
       still_bytes: stillHeader.stats.bytes, still_encode_ms: stillHeader.stats.encode_s * 1000, still_frame_ms: stillHeader.stats.frame_s * 1000,
       bench_mean_frame_ms: bench.mean_frame_s * 1000,
+      still_at_bench_views: {
+        latency_ms_median: med(atViews.map((x) => x.latency_ms)), bench_frame_ms_median: med(atViews.map((x) => x.bench_frame_ms)),
+        excess_ms_median: med(excess), excess_ms_max: Math.max(...excess),
+        lossless_excess_ms_median: med(atViews.map((x) => x.lossless_ms - x.bench_frame_ms)),
+        views: atViews.map((x) => Object.fromEntries(Object.entries(x).map(([k, v]) => [k, Math.round(v * 10) / 10]))),
+      },
     };
     res.targets = {
       fps_ge_20: res.displayed_fps >= 20, latency_median_le_80: res.latency_ms.median <= 80,
       still_le_bench_plus_30: res.still_latency_ms.median <= res.bench_mean_frame_ms + 30,
+      still_at_bench_views_le_bench_plus_30: res.still_at_bench_views.excess_ms_median <= 30,
     };
     results.push(res);
     console.log(JSON.stringify(res, null, 1));

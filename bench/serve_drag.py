@@ -61,7 +61,7 @@ seq += 1
 sent[seq] = time.time()
 ws.send_json({'type': 'state', 'state': {'view': {'viewUp': [0, 1, 0.001]}}, 'interactive': False,
               'seq': seq})
-while not frames or not (frames[-1][1]['still'] and frames[-1][1]['seq'] == seq):
+while not frames or not (frames[-1][1]['still'] and frames[-1][1]['lossless'] and frames[-1][1]['seq'] == seq):
     time.sleep(0.005)
     if time.time() - drag_end > 60:
         break

@@ -55,11 +55,14 @@ double currentRssBytes() {
 }
 
 // The interactive frames' resolution: a scale of the full size, adapted after each frame so that
-// a frame takes about the target time (frame time goes with the pixels, the square of the scale),
-// half-way towards the ideal each time so that one slow frame does not make the next blurred.
+// a frame's whole cycle on rank 0 (the command's broadcast, render, composite, encode, hand-over)
+// takes about 90% of the target (time goes with the pixels, the square of the scale), half-way
+// towards the ideal each time so that one slow frame does not make the next blurred. Aiming under
+// the target keeps the displayed rate at or above 1/target despite frame-to-frame noise: aimed at
+// the target itself, half the frames were slower and a 50 ms target showed 19.4 frames/s.
 class ResolutionScale {
  public:
-  explicit ResolutionScale(double targetSeconds) : target_(targetSeconds) {}
+  explicit ResolutionScale(double targetSeconds) : target_(0.9 * targetSeconds) {}
   void afterStill(double seconds) {
     if (!adapted_) scale_ = ideal(1.0, seconds);
   }
@@ -245,38 +248,60 @@ struct Delivery {
   ResolutionScale scale;
   explicit Delivery(double targetMs) : scale(targetMs / 1000) {}
 
-  void deliver(ServeRank& r, Hub& hub, const HubJob& job, const FrameState& f, double rss) {
+  // cycleStart: when rank 0 took the job from the hub.
+  void deliver(ServeRank& r, Hub& hub, const HubJob& job, const FrameState& f, double rss,
+               Clock::time_point cycleStart) {
     const Frame& fr = r.frame;
     const auto t = Clock::now();
     const std::array<float, 3> bg{float(f.background[0]), float(f.background[1]),
                                   float(f.background[2])};
-    const std::vector<unsigned char> rgb = finalRgb(fr.image, bg);
     const bool still = job.kind == HubJob::Kind::Still;
     FrameResult res;
     res.width = fr.image.width, res.height = fr.image.height, res.still = still;
-    res.format = still ? "png" : "jpeg";
+    res.format = "jpeg";
+    std::vector<unsigned char> rgb;
+    r.threads.run([&] { rgb = finalRgb(fr.image, bg); });  // the rank's threads
+    // Interactive frames at quality 80; a still first as JPEG at 95, which the page decodes in a
+    // fraction of the PNG's time, then losslessly as PNG (what /still.png serves and `render`
+    // writes), which replaces it on screen.
     res.bytes = std::make_shared<const std::vector<unsigned char>>(
-        still ? pngBytes(rgb, res.width, res.height) : jpeg.encode(rgb, res.width, res.height, 80));
-    const double encode = secondsSince(t);
-    res.stats = {{"render_s", fr.times.renderMax},
-                 {"composite_s", fr.times.compositeMax},
-                 {"wait_s", fr.times.waitMax},
-                 {"frame_s", fr.times.total},
-                 {"encode_s", encode},
-                 {"bytes", res.bytes->size()},
-                 {"ranks", r.comm.size()},
-                 {"threads", r.threadsRunning},
-                 {"samples", fr.samples},
-                 {"rss_bytes", rss},
-                 {"read_s", r.scene.readSeconds},
-                 {"composite_bytes", fr.bytesSentTotal},
-                 {"compositor", r.comm.size() > 1 ? fr.report.algorithm : "local"},
-                 {"scale", still ? 1.0 : scale.scale()}};
+        jpeg.encode(rgb, res.width, res.height, still ? 95 : 80));
+    double encode = secondsSince(t);
+    res.stats = stats(r, fr, still, rss, encode, res.bytes->size());
     hub.frameDone(job, res);
+    if (still) {
+      const auto tp = Clock::now();
+      res.format = "png";
+      r.threads.run([&] {  // the PNG's strips deflate in parallel
+        res.bytes = std::make_shared<const std::vector<unsigned char>>(
+            pngBytes(rgb, res.width, res.height));
+      });
+      encode = secondsSince(tp);
+      res.stats = stats(r, fr, still, rss, encode, res.bytes->size());
+      hub.frameDone(job, res);
+    }
     if (still)
-      scale.afterStill(fr.times.total + encode);
+      scale.afterStill(secondsSince(cycleStart));
     else
-      scale.afterFrame(fr.times.total + encode);
+      scale.afterFrame(secondsSince(cycleStart));
+  }
+
+  Json stats(const ServeRank& r, const Frame& fr, bool still, double rss, double encode,
+             size_t bytes) const {
+    return {{"render_s", fr.times.renderMax},
+            {"composite_s", fr.times.compositeMax},
+            {"wait_s", fr.times.waitMax},
+            {"frame_s", fr.times.total},
+            {"encode_s", encode},
+            {"bytes", bytes},
+            {"ranks", r.comm.size()},
+            {"threads", r.threadsRunning},
+            {"samples", fr.samples},
+            {"rss_bytes", rss},
+            {"read_s", r.scene.readSeconds},
+            {"composite_bytes", fr.bytesSentTotal},
+            {"compositor", r.comm.size() > 1 ? fr.report.algorithm : "local"},
+            {"scale", still ? 1.0 : scale.scale()}};
   }
 };
 
@@ -305,7 +330,8 @@ std::string commandText(const HubJob& job, const ResolutionScale& scale) {
 }
 
 // Collective: one command on every rank.
-void execute(ServeRank& r, const Json& c, Hub* hub, const HubJob& job, Delivery* d) {
+void execute(ServeRank& r, const Json& c, Hub* hub, const HubJob& job, Delivery* d,
+             Clock::time_point cycleStart) {
   FrameState f;
   agree(r.comm, [&] { f = parseState(c["state"], r.rules); });
   r.ensureInput(f, hub);
@@ -326,7 +352,7 @@ void execute(ServeRank& r, const Json& c, Hub* hub, const HubJob& job, Delivery*
   r.render(f, c["width"].get<int>(), c["height"].get<int>());
   double rss = currentRssBytes();
   r.comm.allreduceMax(&rss, 1);
-  if (hub) d->deliver(r, *hub, job, f, rss);
+  if (hub) d->deliver(r, *hub, job, f, rss, cycleStart);
 }
 
 }  // namespace
@@ -375,12 +401,14 @@ int runServe(Options& o, Communicator& comm) {
   for (;;) {
     HubJob job;
     std::string cmd;
-    if (root) cmd = commandText(job = hub->next(gStop), delivery->scale);
+    if (root) job = hub->next(gStop);
+    const auto cycleStart = Clock::now();
+    if (root) cmd = commandText(job, delivery->scale);
     broadcastCommand(comm, cmd, gStop);
     const Json c = Json::parse(cmd);
     if (c["kind"] == "quit") break;
     try {
-      execute(rank, c, hub.get(), job, delivery.get());
+      execute(rank, c, hub.get(), job, delivery.get(), cycleStart);
     } catch (const Error& e) {  // agreed by every rank: the viewer hears it, the engine goes on
       if (root) hub->failed(job, e.what());
     }

@@ -13,6 +13,9 @@
 #include <fstream>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 // clang-format off
 #include <png.h>
 #include <zlib.h>
@@ -111,8 +114,10 @@ void pngFlush(png_structp) {}
 
 // Returns false with err filled on failure. Plain C locals only (see the file comment). Writes
 // to f, or to `memory` (at zlib's fastest level: the stills of brickray serve) when f is null.
+// With f null, `memory` receives the file and idat/idatBytes is its zlib stream of the filtered
+// rows, compressed beforehand (deflatedRows): libpng writes the chunks around it.
 bool encodePng(FILE* f, std::vector<unsigned char>* memory, png_bytep* rows, int w, int h,
-               PngError& err) {
+               const unsigned char* idat, size_t idatBytes, PngError& err) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, pngOnError, pngOnWarning);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
@@ -123,12 +128,7 @@ bool encodePng(FILE* f, std::vector<unsigned char>* memory, png_bytep* rows, int
   if (f) {
     png_init_io(png, f);
   } else {
-    // Speed over size: the Sub filter alone (no per-row filter search) and zlib's run-length
-    // strategy at level 1 encode a 1024x933 still several times faster than the defaults.
     png_set_write_fn(png, memory, pngToMemory, pngFlush);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    png_set_compression_level(png, 1);
-    png_set_compression_strategy(png, Z_RLE);
   }
   png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
@@ -139,10 +139,69 @@ bool encodePng(FILE* f, std::vector<unsigned char>* memory, png_bytep* rows, int
   text.text = const_cast<char*>(kMark);
   png_set_text(png, info, &text, 1);
   png_write_info(png, info);
-  png_write_image(png, rows);
-  png_write_end(png, nullptr);
+  if (f) {
+    png_write_image(png, rows);
+    png_write_end(png, nullptr);
+  } else {  // the image data as one IDAT chunk, then the end (png_write_end wants its own rows)
+    png_write_chunk(png, reinterpret_cast<png_const_bytep>("IDAT"), idat, idatBytes);
+    png_write_chunk(png, reinterpret_cast<png_const_bytep>("IEND"), nullptr, 0);
+  }
   png_destroy_write_struct(&png, &info);
   return true;
+}
+
+// A PNG's zlib stream of rgb's rows, each with the Sub filter (no per-row filter search), made
+// as pigz makes gzip files: strips of rows deflated independently and in parallel (level 1,
+// zlib's run-length strategy, so no match reaches back past a strip), each but the last ended
+// by a sync flush so that the raw streams concatenate, the Adler-32s combined. The strips do not
+// depend on the thread count: the bytes are the same on every machine.
+std::vector<unsigned char> deflatedRows(const unsigned char* rgb, int w, int h) {
+  constexpr int kStripRows = 64;
+  const size_t rowBytes = size_t(w) * 3 + 1;
+  const int strips = (h + kStripRows - 1) / kStripRows;
+  const size_t n = static_cast<size_t>(strips);
+  std::vector<std::vector<unsigned char>> parts(n);
+  std::vector<uLong> adlers(n);
+  std::vector<size_t> lengths(n);
+  std::vector<int> failed(n, 0);
+  tbb::parallel_for(0, strips, [&](int k) {
+    const int y0 = k * kStripRows, y1 = std::min(h, y0 + kStripRows);
+    std::vector<unsigned char> filtered(rowBytes * size_t(y1 - y0));
+    for (int y = y0; y < y1; ++y) {
+      const unsigned char* in = rgb + size_t(y) * size_t(w) * 3;
+      unsigned char* out = filtered.data() + size_t(y - y0) * rowBytes;
+      out[0] = PNG_FILTER_VALUE_SUB;
+      for (size_t i = 0; i < size_t(w) * 3; ++i)
+        out[1 + i] = static_cast<unsigned char>(in[i] - (i >= 3 ? in[i - 3] : 0));
+    }
+    z_stream z{};
+    if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) {
+      failed[size_t(k)] = 1;
+      return;
+    }
+    std::vector<unsigned char>& part = parts[size_t(k)];
+    part.resize(deflateBound(&z, uLong(filtered.size())) + 64);
+    z.next_in = filtered.data(), z.avail_in = uInt(filtered.size());
+    z.next_out = part.data(), z.avail_out = uInt(part.size());
+    const bool last = k == strips - 1;
+    const int rc = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
+    if ((last ? rc != Z_STREAM_END : rc != Z_OK) || z.avail_in != 0 || z.avail_out == 0)
+      failed[size_t(k)] = 1;
+    part.resize(part.size() - z.avail_out);
+    deflateEnd(&z);
+    adlers[size_t(k)] = adler32(adler32(0, nullptr, 0), filtered.data(), uInt(filtered.size()));
+    lengths[size_t(k)] = filtered.size();
+  });
+  if (std::find(failed.begin(), failed.end(), 1) != failed.end())
+    throw OutputError("the PNG could not be encoded: zlib's deflate failed");
+  std::vector<unsigned char> z{0x78, 0x01};  // deflate, 32 KiB window, fastest level, no dictionary
+  uLong adler = adler32(0, nullptr, 0);
+  for (int k = 0; k < strips; ++k) {
+    z.insert(z.end(), parts[size_t(k)].begin(), parts[size_t(k)].end());
+    adler = adler32_combine(adler, adlers[size_t(k)], z_off_t(lengths[size_t(k)]));
+  }
+  for (int b = 3; b >= 0; --b) z.push_back(static_cast<unsigned char>(adler >> (8 * b)));
+  return z;
 }
 
 struct JpegError {
@@ -201,12 +260,15 @@ std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>
   // The background is applied here and nowhere else: partial and composited images stay
   // premultiplied and transparent where nothing was hit.
   std::vector<unsigned char> rgb(size_t(img.width) * size_t(img.height) * 3);
-  for (size_t p = 0; p < size_t(img.width) * size_t(img.height); ++p) {
-    const float* c = img.rgba.data() + p * 4;
-    float a = std::isfinite(c[3]) ? std::clamp(c[3], 0.0f, 1.0f) : 1.0f;
-    for (int k = 0; k < 3; ++k)
-      rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, size_t(img.width) * size_t(img.height), 1 << 16),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t p = r.begin(); p != r.end(); ++p) {
+                        const float* c = img.rgba.data() + p * 4;
+                        float a = std::isfinite(c[3]) ? std::clamp(c[3], 0.0f, 1.0f) : 1.0f;
+                        for (int k = 0; k < 3; ++k)
+                          rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
+                      }
+                    });
   return rgb;
 }
 
@@ -215,12 +277,11 @@ std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int w
   std::vector<png_bytep> rows(static_cast<size_t>(height));
   for (int y = 0; y < height; ++y)
     rows[size_t(y)] = const_cast<png_bytep>(rgb.data()) + size_t(y) * width * 3;
+  const std::vector<unsigned char> idat = deflatedRows(rgb.data(), width, height);
   std::vector<unsigned char> out;
-  // Never reallocated inside libpng: an RGB PNG at level 1 stays below raw + filter bytes + zlib's
-  // block overhead (5 bytes per 16 KiB block) + the chunks.
-  out.reserve(rgb.size() + size_t(height) + rgb.size() / 1024 + 4096);
+  out.reserve(idat.size() + 4096);  // the chunks around it: never reallocated inside libpng
   PngError err;
-  if (!encodePng(nullptr, &out, rows.data(), width, height, err))
+  if (!encodePng(nullptr, &out, rows.data(), width, height, idat.data(), idat.size(), err))
     throw OutputError(std::string("the PNG could not be encoded: ") + err.message);
   return out;
 }
@@ -244,7 +305,7 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
     std::vector<png_bytep> rows(size_t(img.height));
     for (int y = 0; y < img.height; ++y) rows[size_t(y)] = rgb.data() + size_t(y) * img.width * 3;
     PngError err;
-    if (!encodePng(tmp.file(), nullptr, rows.data(), img.width, img.height, err))
+    if (!encodePng(tmp.file(), nullptr, rows.data(), img.width, img.height, nullptr, 0, err))
       tmp.fail(err.message);
   } else {
     JpegError err;

@@ -259,8 +259,10 @@ HubJob Hub::next(const std::atomic<bool>& stop) {
 }
 
 void Hub::frameDone(const HubJob& job, const FrameResult& r) {
-  Json meta{{"type", "frame"},  {"seq", 0},           {"width", r.width}, {"height", r.height},
-            {"still", r.still}, {"format", r.format}, {"stats", r.stats}};
+  const bool lossless = r.format == "png";
+  Json meta{{"type", "frame"},    {"seq", 0},         {"width", r.width},
+            {"height", r.height}, {"still", r.still}, {"lossless", lossless},
+            {"format", r.format}, {"stats", r.stats}};
   std::unique_lock<std::mutex> lock(mutex_);
   FrameMessage f{{}, r.bytes};
   for (const auto& [client, _] : seqs_) {
@@ -268,7 +270,7 @@ void Hub::frameDone(const HubJob& job, const FrameResult& r) {
     f.headers.push_back({client, frameHeader(meta, it == job.seqs.end() ? 0 : it->second)});
   }
   std::vector<HttpReply> replies;
-  if (r.still) {
+  if (r.still && lossless) {  // a still's JPEG preview goes to the clients only
     stillBusy_ = false;
     cachedVersion_ = job.version;
     cachedMeta_ = meta;

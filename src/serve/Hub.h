@@ -31,7 +31,7 @@ struct HubJob {
 struct FrameResult {
   int width = 0, height = 0;
   bool still = false;
-  std::string format;  // "jpeg" | "png"
+  std::string format;  // "jpeg" | "png" (lossless: the still that /still.png serves)
   std::shared_ptr<const std::vector<unsigned char>> bytes;
   Json stats;
 };

@@ -11,6 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <random>
+
+#include <tbb/task_arena.h>
 
 // clang-format off
 #include <png.h>
@@ -80,6 +83,38 @@ TEST(ImageFile, PngRoundTripKeepsEightBitValues) {
     }
   EXPECT_TRUE(writtenByBrickray(f));
   EXPECT_TRUE(others(dir, "a.png").empty());
+}
+
+// brickray serve's stills: the in-memory PNG (strips deflated in parallel and concatenated) must
+// decode to exactly the RGB it was given, at sizes around the 64-row strips and for data that
+// does (gradients) and does not (noise) compress, and its bytes must not depend on the threads.
+TEST(ImageFile, PngBytesDecodeToTheirRgbExactly) {
+  test::TempDir dir;
+  std::mt19937 rng(7);
+  const int sizes[][2] = {{1, 1}, {2, 1}, {5, 63}, {17, 64}, {33, 65}, {130, 129}, {301, 200}};
+  for (const auto& wh : sizes) {
+    const int w = wh[0], h = wh[1];
+    for (int noise = 0; noise < 2; ++noise) {
+      std::vector<unsigned char> rgb(size_t(w) * size_t(h) * 3);
+      for (size_t i = 0; i < rgb.size(); ++i)
+        rgb[i] = static_cast<unsigned char>(noise ? rng() : (i / 3 % size_t(w)) * 3 + i % 3 * 40);
+      const std::vector<unsigned char> png = pngBytes(rgb, w, h);
+      std::vector<unsigned char> one;
+      tbb::task_arena(1).execute([&] { one = pngBytes(rgb, w, h); });
+      EXPECT_EQ(png, one) << w << "x" << h;
+      const std::string f = dir.file("m.png");
+      std::ofstream(f, std::ios::binary)
+          .write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+      ImageLevels back = readPngLevels(f);
+      ASSERT_EQ(back.width, w);
+      ASSERT_EQ(back.height, h);
+      size_t wrong = 0;
+      for (size_t p = 0; p < size_t(w) * size_t(h); ++p)
+        for (size_t k = 0; k < 3; ++k) wrong += back.rgba[p * 4 + k] != rgb[p * 3 + k];
+      EXPECT_EQ(wrong, 0u) << w << "x" << h << (noise ? " noise" : " gradient");
+      EXPECT_TRUE(writtenByBrickray(f));
+    }
+  }
 }
 
 TEST(ImageFile, BackgroundIsAppliedOnceToPremultipliedColour) {

@@ -57,13 +57,21 @@ try:
     while True:
         h, img = a.recv_frame()
         frames.append((h, img))
-        if h['still']:
+        if h['still'] and h['lossless']:
             break
     still_after = time.time() - t0
     inter = [(h, img) for h, img in frames if not h['still']]
+    preview = frames[-2][0] if len(frames) > 1 else {}
+    check('a still comes first as a full-size JPEG preview, then as the lossless PNG, same seq',
+          preview.get('still') and not preview['lossless'] and preview['format'] == 'jpeg' and
+          frames[-2][1][:2] == b'\xff\xd8' and preview['width'] == 320 and
+          preview['seq'] == frames[-1][0]['seq'] and frames[-1][0]['format'] == 'png' and
+          frames[-1][1][:4] == b'\x89PNG', [(h['still'], h['format']) for h, _ in frames[-3:]])
+    st, _, png = e.get(e.url('/still.png'))
+    check('/still.png is that lossless still, byte for byte', st == 200 and png == frames[-1][1])
     seqs = [h['seq'] for h, _ in frames]
     check('%d inputs coalesced into %d frames, none stale (seqs never go back)' % (n, len(frames)),
-          len(frames) <= n // 4 and seqs == sorted(seqs), seqs)
+          len(frames) <= n // 4 + 1 and seqs == sorted(seqs), seqs)
     check('the still includes the last input and comes after the interactive frames',
           frames[-1][0]['seq'] == 100 + n and frames[-1][0]['still'], frames[-1][0])
     check('interactive frames are JPEG at reduced resolution',
@@ -80,7 +88,7 @@ try:
     while True:
         h, _ = b.recv_frame()
         got.append(h)
-        if h['still'] and h['stats']:
+        if h['still'] and h['lossless']:
             break
     check('the other client receives the frames too, ending with the same still',
           got[-1]['width'] == 320 and got[-1]['seq'] == 3)

@@ -258,7 +258,8 @@ class WebSocket:
         raise TimeoutError('no %s message' % want)
 
     def recv_frame(self, still=None, timeout=60):
-        """(header, image bytes) of the next binary frame (a still when still=True)."""
+        """(header, image bytes) of the next binary frame (still=True: the next lossless still,
+        the PNG that follows a still's JPEG preview)."""
         deadline = time.time() + timeout
         while time.time() < deadline:
             op, p = self.recv()
@@ -267,7 +268,7 @@ class WebSocket:
             if op == 2:
                 n = struct.unpack('<I', p[:4])[0]
                 h = json.loads(p[4:4 + n])
-                if still is None or h['still'] == still:
+                if still is None or (h['still'] == still and (not still or h['lossless'])):
                     return h, p[4 + n:]
         raise TimeoutError('no frame')
 

@@ -25,10 +25,24 @@ struct HubTest : ::testing::Test {
   }
   void send(int client, const std::string& text) { h.message(client, text); }
   HubJob next() { return hub.next(stop); }
+  // As the engine delivers: a still as its JPEG preview, then as the PNG.
   void done(const HubJob& j) {
+    preview(j);
+    lossless(j);
+  }
+  void preview(const HubJob& j) {
     FrameResult r;
     r.still = j.kind == HubJob::Kind::Still;
+    r.format = "jpeg";
     r.bytes = std::make_shared<const std::vector<unsigned char>>(3, 1);
+    hub.frameDone(j, r);
+  }
+  void lossless(const HubJob& j) {
+    if (j.kind != HubJob::Kind::Still) return;
+    FrameResult r;
+    r.still = true;
+    r.format = "png";
+    r.bytes = std::make_shared<const std::vector<unsigned char>>(3, 2);
     hub.frameDone(j, r);
   }
   Hub hub;
@@ -93,10 +107,17 @@ TEST_F(HubTest, RefusedMessagesLeaveTheStateAlone) {
 TEST_F(HubTest, StillRequestsAreAnsweredFromTheCacheOrTheNextStill) {
   HubJob j = next();
   std::vector<int> statuses;
-  h.api("still.png", "", [&](HttpAnswer a) { statuses.push_back(a.status); });  // while rendering
+  std::string body;
+  h.api("still.png", "", [&](HttpAnswer a) {  // while rendering
+    statuses.push_back(a.status);
+    body = *a.body;
+  });
   EXPECT_TRUE(statuses.empty());
-  done(j);
+  preview(j);
+  EXPECT_TRUE(statuses.empty());  // the JPEG preview is for the pages, not for /still.png
+  lossless(j);
   EXPECT_EQ(statuses, std::vector<int>{200});
+  EXPECT_EQ(body, std::string(3, char(2)));                                     // the PNG's bytes
   h.api("still.png", "", [&](HttpAnswer a) { statuses.push_back(a.status); });  // cached
   EXPECT_EQ(statuses.size(), 2u);
   h.api("histogram.json", "bins=0", [&](HttpAnswer a) { statuses.push_back(a.status); });

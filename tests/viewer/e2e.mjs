@@ -39,7 +39,7 @@ async function settled(page) {
   for (let i = 0; i < 60; ++i) {
     const n = await L.framesShown(page);
     await sleep(1500);
-    if ((await L.framesShown(page)) === n && (await page.evaluate(() => window.brickray.lastFrame.still))) return L.picture(page);
+    if ((await L.framesShown(page)) === n && (await page.evaluate(() => window.brickray.lastFrame.still && window.brickray.lastFrame.lossless))) return L.picture(page);
   }
   throw new Error('the engine never went quiet');
 }

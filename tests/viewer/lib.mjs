@@ -83,12 +83,12 @@ export async function openViewer(browser, engine, { width = 1280, height = 720 }
   return page;
 }
 
-// Waits until the page has shown at least `minFrames` frames, the last a still (full resolution;
+// Waits until the page has shown at least `minFrames` frames, the last a lossless still (full resolution;
 // given `width`, that wide), and returns the page's stats and that frame's header.
 export async function waitStill(page, minFrames = 1, seconds = 90, width = 0) {
   await page.waitForFunction((n, w) => {
     const b = window.brickray;
-    return b && b.lastFrame && b.lastFrame.still && b.stats.framesShown >= n && (!w || b.lastFrame.width === w);
+    return b && b.lastFrame && b.lastFrame.still && b.lastFrame.lossless && b.stats.framesShown >= n && (!w || b.lastFrame.width === w);
   }, { timeout: seconds * 1000, polling: 100 }, minFrames, width);
   return page.evaluate(() => ({ stats: window.brickray.stats, frame: window.brickray.lastFrame }));
 }

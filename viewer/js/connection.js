@@ -5,7 +5,7 @@
 export class Connection {
   constructor(token, handlers) {
     this.token = token;
-    this.handlers = handlers;  // {message(obj), frame(header, blob), open(), close()}
+    this.handlers = handlers;  // {message(obj), frame(header, bytes: Uint8Array), open(), close()}
     this.ws = null;
     this.retry = 500;
     this.connect();
@@ -25,8 +25,7 @@ export class Connection {
       } else {
         const buf = ev.data, len = new DataView(buf).getUint32(0, true);
         const header = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 4, len)));
-        const type = header.format === 'png' ? 'image/png' : 'image/jpeg';
-        this.handlers.frame(header, new Blob([new Uint8Array(buf, 4 + len)], { type }));
+        this.handlers.frame(header, new Uint8Array(buf, 4 + len));
       }
     };
     ws.onclose = () => {
