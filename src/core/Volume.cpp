@@ -85,13 +85,19 @@ double VolumeInfo::minSpacing() const {
 
 Box3i storedBox(const VolumeInfo& info, const Box3i& owned, int ghost) {
   // Samples in owned cells [c0, c1) interpolate values c0..c1 (nodal) or c0-1..c1 (zonal, between
-  // cell centres); gradients by central differences one spacing away need one more layer. So
-  // [c0 - g, c1 + g - 1] with g >= 1 serves both centerings.
+  // cell centres); gradients by central differences one spacing away need one more layer. But a
+  // sample belongs to the brick by its ray parameter t (in double), while the kernel finds its
+  // value-index position in float: a sample just inside the upper face may land just past it.
+  // Zonal positions keep half a cell from the stored values' ends; nodal ones reach c1 itself, so
+  // a nodal brick holds one more value above, or such a sample (about 1 in 10^5 face crossings)
+  // would read a clamped cell and the picture would depend on g. So [c0 - g, c1 + g] nodal and
+  // [c0 - g, c1 + g - 1] zonal, g >= 1: both hold every position within half a cell of the box.
   const int g = ghost < 1 ? 1 : ghost;
+  const int above = info.centering == Centering::Nodal ? g : g - 1;
   Box3i s;
   for (int a = 0; a < 3; ++a) {
     s.lo[a] = std::clamp<int64_t>(owned.lo[a] - g, 0, info.dims[a] - 1);
-    s.hi[a] = std::clamp<int64_t>(owned.hi[a] + g - 1, 0, info.dims[a] - 1) + 1;
+    s.hi[a] = std::clamp<int64_t>(owned.hi[a] + above, 0, info.dims[a] - 1) + 1;
   }
   return s;
 }

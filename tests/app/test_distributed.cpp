@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <tuple>
 
 #include "MemoryVolume.h"
 #include "app/Frame.h"
@@ -47,13 +48,16 @@ struct Case {
   double alphaScale = 1;  // the transfer function's opacity times this
   std::string compositor = "direct-send";
   bool perspective = true, zoomed = false;
-  int ghost = 1;  // 2 where gradients are taken (shading)
+  double azimuth = 30, elevation = 25;
+  double viewAngle = 30;  // degrees; narrow: the eye far away
+  int ghost = 1;          // 2 where gradients are taken (shading)
   RenderSettings rs;
 };
 
 View3D viewFor(const Scene& s, const Case& c) {
-  View3D v = orbit(defaultView(s.info.domain()), 30, 25);
+  View3D v = orbit(defaultView(s.info.domain()), c.azimuth, c.elevation);
   v.perspective = c.perspective;
+  v.viewAngle = c.viewAngle;
   if (c.zoomed) {  // part of the volume (and some ranks' bricks) leave the screen
     v.imageZoom = 2.5;
     v.imagePan[0] = 0.2;
@@ -89,6 +93,8 @@ Image renderDistributed(VolumeSource& vol, const Case& c, int w, int h, double* 
 Image renderSingle(VolumeSource& vol, const Case& c, int w, int h, double* samples = nullptr) {
   SingleProcess one;
   SceneOptions so;
+  so.bricksPerRank = c.perRank;
+  so.assignment = c.assignment;
   so.ghost = c.ghost;
   Scene s = loadScene(vol, so, one);
   s.transfer = tf(c.alphaScale);
@@ -177,25 +183,30 @@ TEST(Distributed, BricksPerRankUnderRanks) {
 
 // Shading takes central differences, so a sample near a rank boundary reads values two cells
 // into the neighbour's brick: with ghost 2 the gradients, and so the picture, equal one process.
-// Measured worst: 1.5e-7; with ghost 1 (the negative check) 0.04 to 0.09.
+// Measured worst: 1.5e-7. With ghost 1 (the negative check) zonal bricks lack the second layer
+// on both sides and show seams; nodal ones hold one value more above for rounding (storedBox),
+// which central differences can use too, so only zonal data makes the check.
 TEST(Distributed, ShadedEqualsOneProcessAcrossRankBoundaries) {
-  MemoryVolume vol = blobs({23, 19, 21}, Centering::Nodal);
-  Case c;
-  c.rs.ert = 1.0;
-  c.rs.shade = true;
-  c.ghost = 2;
-  Image want = renderSingle(vol, c, 48, 40);
-  ASSERT_GT(maxAlpha(want), 0.2);
-  for (int P : {2, 3, 5})
-    for (const std::string& name : compositorNames()) {
-      c.ranks = P, c.compositor = name;
-      EXPECT_LE(maxDiff(want, renderDistributed(vol, c, 48, 40)), kRegrouped)
-          << "P=" << P << " " << name;
+  for (Centering cen : {Centering::Nodal, Centering::Zonal}) {
+    MemoryVolume vol = blobs({23, 19, 21}, cen);
+    Case c;
+    c.rs.ert = 1.0;
+    c.rs.shade = true;
+    c.ghost = 2;
+    Image want = renderSingle(vol, c, 48, 40);
+    ASSERT_GT(maxAlpha(want), 0.2);
+    for (int P : {2, 3, 5})
+      for (const std::string& name : compositorNames()) {
+        c.ranks = P, c.compositor = name;
+        EXPECT_LE(maxDiff(want, renderDistributed(vol, c, 48, 40)), kRegrouped)
+            << "P=" << P << " " << name << " " << centeringName(cen);
+      }
+    if (cen != Centering::Zonal) continue;
+    c.ghost = 1;  // too thin for central differences: the test must see the seams
+    for (int P : {2, 3, 5}) {
+      c.ranks = P, c.compositor = "direct-send";
+      EXPECT_GT(maxDiff(want, renderDistributed(vol, c, 48, 40)), 1.0 / 255) << "P=" << P;
     }
-  c.ghost = 1;  // too thin for central differences: the test must see the seams
-  for (int P : {2, 3, 5}) {
-    c.ranks = P, c.compositor = "direct-send";
-    EXPECT_GT(maxDiff(want, renderDistributed(vol, c, 48, 40)), 1.0 / 255) << "P=" << P;
   }
 }
 
@@ -273,6 +284,50 @@ TEST(Distributed, OpacityExchangeStaysWithinOneMinusErt) {
         EXPECT_GE(with, one * 0.999) << "never fewer samples than one process takes";
       }
     }
+}
+
+// Ghost layers are read, never sampled on their own account (design.md §2): the picture must not
+// change by a bit with --ghost. A sample belongs to a brick by its ray parameter, but the kernel
+// finds its position in float, so a sample just inside a brick's upper face can land on or past
+// it; a nodal brick that held no value beyond its upper face then read a clamped cell there
+// (one pixel of ML 48 at 160 x 120, P = 3, differed by 2 levels between ghost 1 and 2). Every
+// rank count, spread and contiguous bricks, default termination with and without the exchange,
+// and the single process with several bricks.
+TEST(Distributed, PictureDoesNotDependOnGhost) {
+  const int W = 160, H = 120;
+  int differ = 0, cases = 0;
+  for (Centering cen : {Centering::Nodal, Centering::Zonal}) {
+    MemoryVolume vol = blobs({41, 37, 35}, cen);
+    for (auto [az, el, angle] :
+         {std::tuple{30.0, 20.0, 30.0}, {-65.0, 40.0, 2.0}, {150.0, -10.0, 2.0}})
+      for (int P : {1, 2, 3, 4})
+        for (BrickAssignment layout : {BrickAssignment::Spread, BrickAssignment::Contiguous}) {
+          Case c;
+          c.azimuth = az, c.elevation = el, c.viewAngle = angle;
+          c.ranks = P, c.perRank = layout == BrickAssignment::Spread || P == 1 ? 4 : 1;
+          c.assignment = layout;
+          c.opacityExchange = P != 2;  // P = 2 without it: the plain per-brick termination
+          c.alphaScale = 3;
+          auto render = [&](int ghost) {
+            c.ghost = ghost;
+            return P == 1 ? renderSingle(vol, c, W, H) : renderDistributed(vol, c, W, H);
+          };
+          const Image want = render(1);
+          if (P == 1 && layout == BrickAssignment::Spread) {
+            ASSERT_GT(maxAlpha(want), 0.2) << "the image must show something";
+          }
+          for (int ghost : {2, 3}) {
+            ++cases;
+            const Image got = render(ghost);
+            if (!sameBits(want, got)) ++differ;
+            EXPECT_TRUE(sameBits(want, got))
+                << centeringName(cen) << " az " << az << " el " << el << " P=" << P
+                << (layout == BrickAssignment::Spread ? " spread" : " contiguous") << " ghost "
+                << ghost << " differs from ghost 1 by " << maxDiff(want, got);
+          }
+        }
+  }
+  EXPECT_EQ(differ, 0) << "of " << cases << " cases";
 }
 
 }  // namespace

@@ -75,11 +75,15 @@ TEST(Volume, CellsToWorldSharesFacesExactly) {
 
 // The value indices trilinear sampling touches for positions in cells [c0, c1) along one axis,
 // and the ones central differences one spacing away touch as well: found by sweeping positions,
-// independently of storedBox's formula.
+// independently of storedBox's formula. A sample belongs to the brick by its ray parameter, but
+// the kernel computes its position in float, so positions a little outside the owned cells
+// (`slack`, far more than float rounding) must read the same values too.
 std::pair<int64_t, int64_t> touched(Centering c, int64_t n, int64_t c0, int64_t c1, bool gradient) {
+  constexpr double slack = 1.0 / 64;
+  std::vector<double> positions{double(c0) - slack, double(c1) + slack};  // in cell units
+  for (int64_t k = 0; k <= (c1 - c0) * 64; ++k) positions.push_back(double(c0) + double(k) / 64);
   int64_t lo = n, hi = -1;
-  for (int64_t k = 0; k <= (c1 - c0) * 64; ++k) {
-    double p0 = c0 + std::min(double(k) / 64, double(c1 - c0) - 1e-9);  // in cell units
+  for (double p0 : positions) {
     for (double off : gradient ? std::vector<double>{-1, 0, 1} : std::vector<double>{0}) {
       // Value i sits at i (nodal) or i + 0.5 (zonal) in cell units; clamp at the domain edge.
       double q = (c == Centering::Nodal ? p0 : p0 - 0.5) + off;
@@ -95,7 +99,7 @@ std::pair<int64_t, int64_t> touched(Centering c, int64_t n, int64_t c0, int64_t 
 
 TEST(Volume, StoredBoxHoldsEverySampledValue) {
   for (Centering c : {Centering::Nodal, Centering::Zonal})
-    for (int ghost : {1, 2}) {
+    for (int ghost : {1, 2, 3}) {
       VolumeInfo v = volume({17, 9, 5}, c);
       Vec3i cells = v.cells();
       for (int64_t c0 = 0; c0 < cells.x; c0 += 3)
@@ -113,12 +117,13 @@ TEST(Volume, StoredBoxHoldsEverySampledValue) {
 }
 
 TEST(Volume, StoredBoxByHand) {
-  // Nodal, 17 points, cells [4, 8): values 4..8 interpolated, plus g - 1 more each side for
-  // gradients: g = 1 -> [3, 9), g = 2 -> [2, 10). Zonal needs 3..8 (centres 3.5 .. 8.5 bracket
-  // positions 4..8): g = 1 -> [3, 9), g = 2 -> [2, 10). Clamped at the volume's edges.
+  // Nodal, 17 points, cells [4, 8): values 4..8 interpolated, 3 and 9 for positions that
+  // rounding puts just outside, plus g - 1 more each side for gradients: g = 1 -> [3, 10),
+  // g = 2 -> [2, 11). Zonal needs 3..8 (centres 3.5 .. 8.5 bracket positions 4..8, with half a
+  // cell to spare): g = 1 -> [3, 9), g = 2 -> [2, 10). Clamped at the volume's edges.
   VolumeInfo n = volume({17, 17, 17});
-  EXPECT_EQ(storedBox(n, {{4, 4, 4}, {8, 8, 8}}, 1), (Box3i{{3, 3, 3}, {9, 9, 9}}));
-  EXPECT_EQ(storedBox(n, {{4, 4, 4}, {8, 8, 8}}, 2), (Box3i{{2, 2, 2}, {10, 10, 10}}));
+  EXPECT_EQ(storedBox(n, {{4, 4, 4}, {8, 8, 8}}, 1), (Box3i{{3, 3, 3}, {10, 10, 10}}));
+  EXPECT_EQ(storedBox(n, {{4, 4, 4}, {8, 8, 8}}, 2), (Box3i{{2, 2, 2}, {11, 11, 11}}));
   EXPECT_EQ(storedBox(n, {{0, 0, 0}, {16, 16, 16}}, 2), (Box3i{{0, 0, 0}, {17, 17, 17}}));
   VolumeInfo z = volume({16, 16, 16}, Centering::Zonal);
   EXPECT_EQ(storedBox(z, {{4, 4, 4}, {8, 8, 8}}, 1), (Box3i{{3, 3, 3}, {9, 9, 9}}));
