@@ -174,9 +174,8 @@ struct ServeRank {
     }
     if (!o.scale.empty()) a.insert(a.end(), {"--scale", o.scale});
     if (o.render.simd == SimdMode::Scalar) a.insert(a.end(), {"--simd", "scalar"});
-    // The engine loads ghost >= 2 (for shading); with spread bricks a still can differ from a
-    // ghost-1 render at isolated pixels (measured: 2 levels, 1 pixel of 160x120 at P = 3).
-    if (o.scene.ghost > 1) a.insert(a.end(), {"--ghost", std::to_string(o.scene.ghost)});
+    // Not --ghost: the engine loads ghost >= 2 (for shading), and the picture does not depend on
+    // it (docs/design.md section 2; tested bit for bit, Distributed.PictureDoesNotDependOnGhost).
     return a;
   }
 

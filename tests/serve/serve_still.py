@@ -19,7 +19,7 @@ start = ['--size', '160x120', '--colormap', 'viridis', '--opacity', 'ramp:0.1,0.
          '--azimuth', '30', '--elevation', '20', '--threads', '1' if ranks > 1 else '2']
 
 
-FIXED = []  # the engine's info.fixedArgs: start options the state does not carry (--ghost)
+FIXED = []  # the engine's info.fixedArgs: start options the state does not carry
 
 
 def render(args, out):
@@ -71,7 +71,9 @@ label = 'P=%d' % ranks
 e = Engine(exe, [INPUT] + start, ranks=ranks)
 try:
     FIXED += json.loads(e.get(e.url('/info.json'))[2])['fixedArgs']
-    check(label + ': info.fixedArgs names the ghost the engine loaded', '--ghost' in FIXED, FIXED)
+    # The engine loads ghost 2 (for shading); the still must equal a ghost-1 render all the same.
+    check(label + ': info.fixedArgs needs no --ghost (the picture does not depend on it)',
+          '--ghost' not in FIXED, FIXED)
     ok, served = still_of(e, 'served0.png')
     check(label + ': /still.png is a PNG', ok)
     done, err = render(start, os.path.join(tmp, 'cli0.png'))
