@@ -1,9 +1,16 @@
-#!/usr/bin/env pvpython
-"""ParaView/VTK CPU ray-cast baseline for brickray's bench protocol (docs/design.md §7).
+#!/usr/bin/env python3
+"""ParaView/VTK ray-cast baselines for brickray's bench protocol (docs/design.md §7).
 
 Renders the Marschner-Lobb signal (256^3 float32 on [-1,1]^3, f_M = 6, alpha = 0.25, the same
-function as brickray's builtin:marschner-lobb) with vtkFixedPointVolumeRayCastMapper, the CPU
-mapper behind ParaView's "Ray Cast Only" volume rendering mode, using brickray's defaults:
+function as brickray's builtin:marschner-lobb) with one of VTK's volume mappers:
+
+  * `--mapper fixed` (default): vtkFixedPointVolumeRayCastMapper, the CPU mapper behind
+    ParaView's "Ray Cast Only" volume rendering mode;
+  * `--mapper gpu`: vtkGPUVolumeRayCastMapper (vtkOpenGLGPUVolumeRayCastMapper), ParaView's
+    default "GPU Based" mode; without a GPU it runs on Mesa's llvmpipe, whose threads the
+    script sets to --threads (LP_NUM_THREADS, unless already set);
+
+using brickray's defaults:
 
   * transfer function over the data range: ParaView's "Cool to Warm" (diverging) colours,
     opacity 0 up to u = 0.1 then linear to 0.5 at u = 1 (brickray's default `ramp:0.1,1,0.5`),
@@ -17,9 +24,14 @@ mapper behind ParaView's "Ray Cast Only" volume rendering mode, using brickray's
     first half rotating view normal and up about the world X axis, the rest about Y, in equal
     steps of a full turn (20 degrees for 36 frames), exactly as brickray's runBench.
 
-It needs an X display (Debian's ParaView is built for GLX only, no EGL/OSMesa), so run it as
+It runs under pvpython or any Python whose `vtkmodules` has the OpenGL2 rendering modules
+(Debian's python3-vtk9). It needs an X display (Debian's VTK and ParaView are built for GLX
+only, no EGL/OSMesa), so run it as
 
-    xvfb-run -a -s "-screen 0 1280x1024x24" pvpython bench/paraview_baseline.py --threads 2
+    xvfb-run -a -s "-screen 0 1280x1024x24" python3 bench/paraview_baseline.py --threads 2 [--mapper gpu]
+
+Every Render() is followed by the window's WaitForCompletion() (glFinish), so that a frame's
+time includes llvmpipe finishing its drawing.
 
 Prints a summary and optionally writes a JSON file with the same key names as brickray's
 stats file (first_frame_s, mean_frame_s, median_frame_s, fps, frame_seconds, ...).
@@ -32,8 +44,13 @@ import statistics
 import sys
 import time
 
-import numpy as np
 import os
+
+try:
+    import numpy as np
+except ImportError:
+    sys.exit("paraview_baseline: numpy is missing for %s (Debian: apt-get install python3-numpy)"
+             % sys.executable)
 
 
 def system_busy_s():
@@ -80,22 +97,32 @@ def main():
     ap.add_argument("--size", default="1024x933", help="image WxH (default 1024x933)")
     ap.add_argument("--frames", type=int, default=36, help="rotating frames after the first (default 36)")
     ap.add_argument("--threads", type=int, default=2, help="ray-casting threads (default 2)")
+    ap.add_argument("--mapper", choices=("fixed", "gpu"), default="fixed",
+                    help="fixed: vtkFixedPointVolumeRayCastMapper (CPU); gpu: vtkGPUVolumeRayCastMapper")
     ap.add_argument("--out", default="", help="PNG of the first frame (optional)")
     ap.add_argument("--json", default="", help="write timings as JSON (optional)")
     args = ap.parse_args()
     W, H = (int(s) for s in args.size.lower().split("x"))
     n = args.n
+    # llvmpipe reads this when the GL context is made (the first Render), after this point.
+    os.environ.setdefault("LP_NUM_THREADS", str(args.threads))
 
-    from vtkmodules.vtkCommonCore import vtkMultiThreader, vtkVersion
-    from vtkmodules.vtkCommonCore import vtkSMPTools
-    from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
-    from vtkmodules.vtkRenderingCore import (vtkColorTransferFunction, vtkRenderer, vtkRenderWindow,
-                                             vtkVolume, vtkVolumeProperty, vtkWindowToImageFilter)
-    from vtkmodules.vtkRenderingVolume import vtkFixedPointVolumeRayCastMapper
-    from vtkmodules.util import numpy_support
-    import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (registers the OpenGL render window)
-    import vtkmodules.vtkRenderingVolumeOpenGL2  # noqa: F401
-    from vtkmodules.vtkIOImage import vtkPNGWriter
+    if not os.environ.get("DISPLAY"):  # else VTK's GLX window aborts the process
+        sys.exit('paraview_baseline: no X display: run it under xvfb-run -a -s "-screen 0 1280x1024x24"')
+    try:
+        from vtkmodules.vtkCommonCore import vtkMultiThreader, vtkVersion
+        from vtkmodules.vtkCommonCore import vtkSMPTools
+        from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
+        from vtkmodules.vtkRenderingCore import (vtkColorTransferFunction, vtkRenderer, vtkRenderWindow,
+                                                 vtkVolume, vtkVolumeProperty, vtkWindowToImageFilter)
+        from vtkmodules.vtkRenderingVolume import vtkFixedPointVolumeRayCastMapper, vtkGPUVolumeRayCastMapper
+        from vtkmodules.util import numpy_support
+        import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (registers the OpenGL render window)
+        import vtkmodules.vtkRenderingVolumeOpenGL2  # noqa: F401
+        from vtkmodules.vtkIOImage import vtkPNGWriter
+    except ImportError as e:
+        sys.exit("paraview_baseline: VTK's Python modules are missing for %s (%s; Debian: apt-get "
+                 "install python3-vtk9, or run pvpython)" % (sys.executable, e))
 
     # Threads: the fixed-point mapper uses its own vtkMultiThreader; cap the global maximum
     # and the SMP backend too so that no part of the pipeline uses more than asked.
@@ -139,18 +166,22 @@ def main():
     prop.SetInterpolationTypeToLinear()
     prop.ShadeOff()
 
-    mapper = vtkFixedPointVolumeRayCastMapper()
+    if args.mapper == "fixed":
+        mapper = vtkFixedPointVolumeRayCastMapper()
+        mapper.SetNumberOfThreads(args.threads)
+        mapper.SetInteractiveSampleDistance(h)
+        mapper.IntermixIntersectingGeometryOff()
+    else:
+        mapper = vtkGPUVolumeRayCastMapper()  # the factory gives vtkOpenGLGPUVolumeRayCastMapper
+        mapper.UseJitteringOff()
     mapper.SetInputData(img)
     mapper.SetBlendModeToComposite()
-    mapper.SetNumberOfThreads(args.threads)
     mapper.AutoAdjustSampleDistancesOff()
     mapper.LockSampleDistanceToInputSpacingOff()
     mapper.SetSampleDistance(h)
-    mapper.SetInteractiveSampleDistance(h)
     mapper.SetImageSampleDistance(1.0)
     mapper.SetMinimumImageSampleDistance(1.0)
     mapper.SetMaximumImageSampleDistance(1.0)
-    mapper.IntermixIntersectingGeometryOff()
 
     volume = vtkVolume()
     volume.SetMapper(mapper)
@@ -185,7 +216,12 @@ def main():
     set_view(n0, up0)
     t0 = time.perf_counter()
     win.Render()
+    win.WaitForCompletion()
     first_render_s = time.perf_counter() - t0
+    gl_renderer = ""
+    for line in win.ReportCapabilities().splitlines():
+        if line.startswith("OpenGL renderer string:"):
+            gl_renderer = line.split(":", 1)[1].strip()
 
     if args.out:
         w2i = vtkWindowToImageFilter()
@@ -212,6 +248,7 @@ def main():
         set_view(rotate(n0, k, deg), rotate(up0, k, deg))
         t0, c0 = time.perf_counter(), time.process_time()
         win.Render()
+        win.WaitForCompletion()
         frame_s.append(time.perf_counter() - t0)
         cpu_s.append(time.process_time() - c0)
         draw_s.append(mapper.GetTimeToDraw())
@@ -222,13 +259,16 @@ def main():
     mean = sum(frame_s) / len(frame_s) if frame_s else 0.0
     med = statistics.median(frame_s) if frame_s else 0.0
     res = {
-        "tool": "ParaView/VTK vtkFixedPointVolumeRayCastMapper",
+        "tool": "VTK " + mapper.GetClassName(),
+        "mapper": mapper.GetClassName(),
         "vtk_version": vtkVersion.GetVTKVersion(),
+        "gl_renderer": gl_renderer,
+        "lp_num_threads": os.environ.get("LP_NUM_THREADS", ""),
         "input": "marschner-lobb numpy %d^3 float32" % n,
         "dims": [n, n, n],
         "image": [W, H],
         "threads_requested": args.threads,
-        "threads_mapper": mapper.GetNumberOfThreads(),
+        "threads_mapper": mapper.GetNumberOfThreads() if args.mapper == "fixed" else 0,
         "data_range": [lo, hi],
         "sample_distance": mapper.GetSampleDistance(),
         "frames": args.frames,
@@ -249,8 +289,10 @@ def main():
         "nproc": os.cpu_count(),
         "frame_seconds": frame_s,
     }
-    print("vtk %s, %s, %d thread(s) (mapper reports %d), image %dx%d, data range [%.6g, %.6g]"
-          % (res["vtk_version"], mapper.GetClassName(), args.threads, res["threads_mapper"], W, H, lo, hi))
+    print("vtk %s, %s, %d thread(s) (mapper reports %d, LP_NUM_THREADS %s), GL %s, image %dx%d, "
+          "data range [%.6g, %.6g]" % (res["vtk_version"], mapper.GetClassName(), args.threads,
+                                       res["threads_mapper"], res["lp_num_threads"], gl_renderer, W,
+                                       H, lo, hi))
     print("read %.4f s, first render %.4f s, first frame (read + render) %.4f s"
           % (read_s, first_render_s, read_s + first_render_s))
     print("frames %d: mean %.4f s, median %.4f s, min %.4f s, max %.4f s, %.3f fps"
