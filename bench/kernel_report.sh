@@ -21,18 +21,24 @@ b=$(readlink -f "$1")
 quick=0
 [ "${2:-}" = --quick ] && quick=1
 [ -x "$b/brickray" ] || die "$b/brickray not found (scripts/build release -DBRICKRAY_BENCH=ON)"
-[ -x "$b/bench/brickray_microbench" ] || die "$b/bench/brickray_microbench not found (configure with -DBRICKRAY_BENCH=ON)"
+[ -x "$b/bench/brickray_microbench" ] ||
+  die "$b/bench/brickray_microbench not found (configure with -DBRICKRAY_BENCH=ON)"
+[ -x /usr/bin/time ] || die "/usr/bin/time missing (apt-get install -y --no-remove time)"
 for c in xvfb-run Xvfb; do
-  command -v $c >/dev/null || die "$c missing (apt-get install -y --no-remove --no-install-recommends xvfb xauth)"
+  command -v $c >/dev/null ||
+    die "$c missing (apt-get install -y --no-remove --no-install-recommends xvfb xauth)"
 done
 vtkpy=
-for c in ${VTK_PYTHON:-pvpython /usr/bin/python3 python3}; do
-  if command -v "$c" >/dev/null && "$c" -c "import numpy, vtkmodules.vtkRenderingVolumeOpenGL2" 2>/dev/null; then
+pythons=${VTK_PYTHON:-pvpython /usr/bin/python3 python3}
+for c in $pythons; do
+  if command -v "$c" >/dev/null &&
+    "$c" -c "import numpy, vtkmodules.vtkRenderingVolumeOpenGL2" 2>/dev/null; then
     vtkpy=$c
     break
   fi
 done
-[ -n "$vtkpy" ] || die "no Python with numpy and VTK's OpenGL2 volume rendering among ${VTK_PYTHON:-pvpython /usr/bin/python3 python3} (apt-get install -y --no-remove python3-vtk9, or set VTK_PYTHON)"
+[ -n "$vtkpy" ] || die "no Python with numpy and VTK's OpenGL2 volume rendering among $pythons" \
+  "(apt-get install -y --no-remove python3-vtk9, or set VTK_PYTHON)"
 
 out=${KR_OUT:-$(mktemp -d -t kernel_report.XXXXXX)}
 mkdir -p "$out"
@@ -49,8 +55,10 @@ t_start=$(date +%s.%N)
 busy0=$(busy)
 {
   echo "date $(date -u +%FT%TZ)"
-  echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD -- src 2>/dev/null || echo ' (src modified)')"
-  echo "machine $np cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/^Mem:/{print $2}') GiB"
+  dirty=$(git diff --quiet HEAD -- src 2>/dev/null || echo ' (src modified)')
+  echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)$dirty"
+  cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)
+  echo "machine $np cores, $cpu, $(free -g | awk '/^Mem:/{print $2}') GiB"
   echo "quick $quick"
   echo "vtk_python $vtkpy"
   echo "load_start $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -91,11 +99,16 @@ done
 phase vtk
 "$b/brickray" render builtin:marschner-lobb:256 --size 1024x933 --opacity ramp:0.1,1,0.5 -q --force \
   -o "$out/brickray.png"
-brb() { # threads, tag: brickray's side of a pair (its default early termination, as VTK's)
-  "$b/brickray" bench builtin:marschner-lobb:256 --size 1024x933 --frames "$vtk_frames" -q --force \
-    --opacity ramp:0.1,1,0.5 --threads "$1" --stats "$out/pair_br_$2.json"
+# brickray's side of a pair (its default early termination, as VTK's), with the process's CPU
+# time: that of a one-frame run subtracted, it is the CPU of the frames but the last (the last
+# frame and a one-frame run's only frame are the same view).
+brb() { # threads, tag[, frames]
+  /usr/bin/time -f "%U %S" -o "$out/pair_br_$2.cpu" "$b/brickray" bench builtin:marschner-lobb:256 \
+    --size 1024x933 --frames "${3:-$vtk_frames}" -q --force --opacity ramp:0.1,1,0.5 --threads "$1" \
+    --stats "$out/pair_br_$2.json"
 }
 for t in $vtk_threads; do
+  brb "$t" "one_t$t" 1
   for m in fixed gpu; do
     log "VTK $m mapper, $t thread(s), $vtk_frames frames, between two brickray runs"
     brb "$t" "${m}_t${t}_a"

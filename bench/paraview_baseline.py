@@ -288,6 +288,7 @@ def main():
         "frames_other_cpu_s": other_cpu,
         "nproc": os.cpu_count(),
         "frame_seconds": frame_s,
+        "frame_cpu_seconds": cpu_s,  # the process's CPU (all its threads, llvmpipe's too) per frame
     }
     print("vtk %s, %s, %d thread(s) (mapper reports %d, LP_NUM_THREADS %s), GL %s, image %dx%d, "
           "data range [%.6g, %.6g]" % (res["vtk_version"], mapper.GetClassName(), args.threads,
