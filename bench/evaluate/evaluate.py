@@ -20,21 +20,35 @@ BASELINES = ["sort-middle", "slivr"]
 
 
 def plan(mode, cores):
-    """What each mode runs. quick: ML 256^3 at the paper's 1024x933, few frames, compositors at
-    P <= 4; full: the protocol's 36 frames, compositors at P <= 8 too, and three runs of each
-    measurement (the report takes the median run);
+    """What each mode runs. full: ML 256^3 at the paper's 1024x933, the protocol's 36 frames,
+    weak scaling and compositors to P = 8, three runs of each measurement (the report takes the
+    median run). quick (<= 10 minutes on 2 cores): the same images, fewer frames and runs (QUICK).
     smoke (for the test): a tiny volume and image, two frames, P <= 2."""
     big = dict(volume="builtin:marschner-lobb:256", image=(1024, 933), weak_base=1024,
-               ranks=[1, 2, 4, 8], comp_ranks=[2, 3, 4, 8],
+               ranks=[1, 2, 4, 8], weak_ranks=[1, 2, 4, 8], comp_ranks=[2, 3, 4, 8],
                sim_ranks=[2, 4, 8, 16, 28, 32, 64, 128, 256, 1024, 4096, 32768])
     if mode == "quick":
-        return dict(big, comp_ranks=[2, 3, 4], frames=6, weak_frames=2, comp_frames=5,
-                    baseline_frames=2, reps=1, pingpong=20)
+        return dict(big, **QUICK)
     if mode == "full":
         return dict(big, frames=36, weak_frames=12, comp_frames=12, reps=3, pingpong=100)
     return dict(volume="builtin:marschner-lobb:32", image=(96, 88), weak_base=64, ranks=[1, 2],
-                comp_ranks=[2], sim_ranks=[2, 28, 64], frames=2, weak_frames=2, comp_frames=2,
-                reps=1, pingpong=5)
+                weak_ranks=[1, 2], comp_ranks=[2], sim_ranks=[2, 28, 64], frames=2, weak_frames=2,
+                comp_frames=2, reps=1, pingpong=5)
+
+
+# --quick's cuts, each where the figure still shows what it is for (the bench runs timed per group
+# on the 2-core VM of docs/perf.md, before -> after: 309 s wall at load 6-8 -> 279 s at load 8-15,
+# 186 -> 130 CPU seconds; ping-pong, simulations and report add about 30 s):
+# - 4 rotating frames for brickray (strong, ert-off, renderers' brickray), 2 for weak scaling;
+# - the baselines 1 timed frame after their first (sort-middle's frame is 12 s, its first 24 s);
+# - weak scaling to P = 4 (2048^2): P = 8 at 2896^2 puts 8 ranks on 2 cores for 33 s and shows
+#   the time-sharing, not the algorithm;
+# - compositors at P <= 4 with 3 frames of ML 128^3 (comp_volume): compositing depends on the
+#   image and the pixels the volume covers, the same as 256^3's (8 MB sent at P = 3 either way),
+#   and the smaller volume cuts each run's set-up and render from 5.7 to 2.2 s;
+# - one run of each configuration, 20 ping-pong repetitions.
+QUICK = dict(frames=4, weak_frames=2, weak_ranks=[1, 2, 4], comp_ranks=[2, 3, 4], comp_frames=3,
+             comp_volume="builtin:marschner-lobb:128", baseline_frames=1, reps=1, pingpong=20)
 
 
 def configurations(p, cores):
@@ -54,7 +68,7 @@ def configurations(p, cores):
     for P in (1, 2):
         runs.append(("ert-off", f"{P}x1", "brickray", P, 1, (w, h), p["frames"], ["--ert", "1"]))
     # Weak scaling (figure 15): 1024*sqrt(P) square.
-    for P in p["ranks"]:
+    for P in p["weak_ranks"]:
         s = round(p["weak_base"] * math.sqrt(P))
         runs.append(("weak", f"{P}x1", "brickray", P, 1, (s, s), p["weak_frames"], []))
     # Compositors against P (figure 10, measured; the cost model's and the simulator's targets).
@@ -79,16 +93,22 @@ def mpirun(ranks):
     return ["mpirun", "--oversubscribe", "--bind-to", "none", "--allow-run-as-root", "-np", str(ranks)]
 
 
+def volume_of(p, group):
+    """The volume a group renders: the compositors may run on a smaller one (comp_volume)."""
+    return p.get("comp_volume", p["volume"]) if group == "compositors" else p["volume"]
+
+
 def bench(exe, p, cfg, rep, runs_dir):
     """One `brickray bench` run; returns its manifest entry (status ok, unavailable or failed)."""
     group, name, renderer, ranks, threads, (w, h), frames, extra = cfg
     slug = re.sub(r"[^a-z0-9]+", "-", f"{group}-{name}".lower()).strip("-")
     stats = os.path.join(runs_dir, f"{slug}.r{rep}.json")
-    cmd = mpirun(ranks) + [exe, "bench", p["volume"], "--size", f"{w}x{h}", "--threads", str(threads),
+    volume = volume_of(p, group)
+    cmd = mpirun(ranks) + [exe, "bench", volume, "--size", f"{w}x{h}", "--threads", str(threads),
                            "--frames", str(frames), "--renderer", renderer, "-q", "--force",
                            "--stats", stats] + extra
     entry = dict(group=group, name=name, renderer=renderer, ranks=ranks, threads=threads,
-                 image=[w, h], frames=frames, options=extra, rep=rep,
+                 volume=volume, image=[w, h], frames=frames, options=extra, rep=rep,
                  stats=os.path.relpath(stats, os.path.dirname(runs_dir)),
                  command=" ".join(["mpirun", "-np", str(ranks), "brickray"] + cmd[len(mpirun(ranks)) + 1:]))
     r = subprocess.run(cmd, capture_output=True, text=True, env=mpi_env())
@@ -233,6 +253,8 @@ def main():
                     help="comma-separated groups (renderers, strong, ert-off, weak, compositors) to "
                          "run again into DIR's earlier run, keeping the other groups' runs")
     a = ap.parse_args()
+    # The wall clock from scripts/evaluate's start (its set-up included), for the report.
+    started = float(os.environ.get("BRICKRAY_EVALUATE_STARTED", time.time()))
     mode = "smoke" if a.smoke else "quick" if a.quick else "full"
     cores = os.cpu_count() or 1
     p = plan(mode, cores)
@@ -276,11 +298,21 @@ def main():
         simulations(exe, p, entries, out, nets, progress)
         seconds = time.monotonic() - t0 + (old["seconds"] if only else 0)
         meta = dict(mode=mode, plan=p, cores=cores, machine=dict(mach, load_at_end=os.getloadavg()[0]),
-                    seconds=seconds, runs=entries, rerun=only)
+                    seconds=seconds, wall_earlier_s=old.get("wall_s", old["seconds"]) if only else 0,
+                    runs=entries, rerun=only)
         with open(manifest, "w") as f:
             json.dump(meta, f, indent=1)
-    report.write(out)
-    print(f"evaluate: wrote {os.path.join(out, 'report.md')}", file=sys.stderr)
+        wall = report.write(out, started)
+        meta["wall_s"] = wall  # for --report-only
+        with open(manifest, "w") as f:
+            json.dump(meta, f, indent=1)
+    else:
+        wall = report.write(out)
+    m, s = divmod(int(round(time.time() - started)), 60)
+    print(f"evaluate: wrote {os.path.join(out, 'report.md')}; wall time {m} min {s:02d} s"
+          + (f" (the runs it reports: {wall / 60:.1f} min)" if a.report_only else "")
+          + (f", with the earlier run's groups {wall / 60:.1f} min" if not a.report_only and only else ""),
+          file=sys.stderr)
 
 
 def machine():

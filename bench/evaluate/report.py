@@ -4,6 +4,7 @@ a configuration comes from its median run (by median frame time), named in the t
 import json
 import os
 import statistics
+import time
 
 import figures
 
@@ -312,7 +313,8 @@ def targets_section(R, md, sp, one, checks, auto, pp):
                   f"{best} {ms(tb)} ms ({t / tb:.2f}x) | {verdict(t <= 1.1 * tb)} |")
     if pp and pp.get("status") == "ok":
         a_mpi = pp["rows"]["8"]["mpi_s"]
-        b_mpi = 2**20 / (pp["rows"][str(2**20)]["mpi_s"] - a_mpi)
+        # As evaluate.calibrate: a loaded machine can time 1 MiB no slower than 8 B.
+        b_mpi = 2**20 / max(pp["rows"][str(2**20)]["mpi_s"] - a_mpi, 1e-12)
         js = [c[0] for c in checks]
         al = [j["cost_alpha_s"] for by in compositor_tables(R, None).values() for j in by.values()]
         be = [j["cost_bytes_per_s"] for by in compositor_tables(R, None).values() for j in by.values()]
@@ -342,7 +344,9 @@ def runs_section(R, md):
             md.append(f"| {e['group']} {e['name']} | | {e['status']}: {e.get('error', '')} | | | | `{e['command']}` |")
 
 
-def write(out):
+def write(out, started=None):
+    """Writes DIR/report.md and its plots; `started` (time.time() when the command began) makes
+    the report state the command's wall time, else it states the one the manifest recorded."""
     R = Runs(out)
     m, p = R.meta["machine"], R.meta["plan"]
     cores = R.meta["cores"]
@@ -358,20 +362,26 @@ def write(out):
     weak_cap = (f"{p['volume']}, 1024·√P square, {p['weak_frames']} frames; {cores}-core {m['cpu']}, "
                 f"load {m['load_at_start']:.1f}")
     one = scaling_section(R, body, cap, cores, weak_cap)
-    comp_cap = cap.replace(f"{p['frames']} frames", f"{p['comp_frames']} frames")
+    comp_volume = p.get("comp_volume", p["volume"])
+    comp_cap = cap.replace(f"{p['volume']}, ", f"{comp_volume}, ", 1).replace(
+        f"{p['frames']} frames", f"{p['comp_frames']} frames")
     checks, auto = compositors_section(R, body, comp_cap, sims)
     simulated_section(R, body, sims)
     memory_section(R, body, cap)
     pp = pingpong_section(R, body)
     runs_section(R, body)
+    wall = (time.time() - started + R.meta.get("wall_earlier_s", 0) if started is not None
+            else R.meta.get("wall_s", R.meta["seconds"]))
     md = [f"# brickray evaluation ({R.meta['mode']} run)", "",
-          f"Made by `scripts/evaluate{' --quick' if R.meta['mode'] == 'quick' else ''}` on {m['date']} in "
-          f"{R.meta['seconds'] / 60:.1f} min: {cores} cores of {m['cpu']}, {m['mem_gib']} GiB, {m['mpi']}, "
+          f"Made by `scripts/evaluate{' --quick' if R.meta['mode'] == 'quick' else ''}` on {m['date']}: "
+          f"wall time {minutes(wall)} in all (set-up, runs and this report; the runs "
+          f"{minutes(R.meta['seconds'])}), {cores} cores of {m['cpu']}, {m['mem_gib']} GiB, {m['mpi']}, "
           f"load average {m['load_at_start']:.1f} at the start and {m.get('load_at_end', float('nan')):.1f} at the end "
           "(other work shared the cores: timings at a load above the core count measure time-sharing)."
           f" Volume `{p['volume']}`, {w}x{h}, "
           f"{p['frames']} frames rotating (the baselines {p.get('baseline_frames', p['frames'])}, weak scaling "
-          f"{p['weak_frames']}, compositors {p['comp_frames']}), "
+          f"{p['weak_frames']} to P = {max(p.get('weak_ranks', p['ranks']))}, compositors {p['comp_frames']}"
+          + (f" of `{comp_volume}`" if comp_volume != p["volume"] else "") + "), "
           f"{p['reps']} run(s) of each configuration. Every rank runs under `mpirun --oversubscribe "
           "--bind-to none`; configurations with more ranks x threads than cores time-share them."
           + (f" The groups {', '.join(R.meta['rerun'])} were run again into this folder later (`--only`)."
@@ -379,3 +389,9 @@ def write(out):
     targets_section(R, md, sp, one, checks, auto, pp)
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write("\n".join(md + body) + "\n")
+    return wall
+
+
+def minutes(s):
+    m, s = divmod(int(round(s)), 60)
+    return f"{m} min {s:02d} s"

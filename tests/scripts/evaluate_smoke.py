@@ -99,6 +99,14 @@ try:
           ("" if r.returncode == 0 else f" (got {r.returncode}: {r.stderr[-600:]})"))
     check(re.search(r"evaluate \[\d+/\d+ ", r.stderr) is not None, "progress lines on stderr")
     check(os.path.exists(os.path.join(out, "report.md")), "report.md written")
+    m = re.search(r"wall time (\d+) min (\d\d) s\s*$", r.stderr)
+    check(m is not None, "the wall time printed at the end")
+    if m and os.path.exists(os.path.join(out, "report.md")):
+        said = open(os.path.join(out, "report.md")).read()
+        w = re.search(r"wall time (\d+) min (\d\d) s in all", said)
+        # The report's figure is taken just before report.md is written, so within a second or two.
+        check(w is not None and abs(60 * int(w[1]) + int(w[2]) - 60 * int(m[1]) - int(m[2])) <= 2,
+              "report.md states the same wall time" + ("" if w else " (none found)"))
     if not fails:
         base = problems(out)
         p = base
