@@ -330,5 +330,25 @@ TEST(Distributed, PictureDoesNotDependOnGhost) {
   EXPECT_EQ(differ, 0) << "of " << cases << " cases";
 }
 
+// The same faces against one brick: without termination, bricks change only the grouping of the
+// sums (kRegrouped), at ghost 1 too, for a view whose far eye makes float positions coarse (the
+// old nodal stored box failed this by up to 5e-3 in 7 of the 8 cases).
+TEST(Distributed, BricksEqualOneBrickAtTheirFaces) {
+  MemoryVolume vol = blobs({41, 37, 35}, Centering::Nodal);
+  Case c;
+  c.azimuth = -65, c.elevation = 40, c.viewAngle = 2;
+  c.rs.ert = 1.0;
+  c.alphaScale = 3;
+  const Image want = renderSingle(vol, c, 160, 120);
+  ASSERT_GT(maxAlpha(want), 0.2);
+  for (int P : {1, 2, 3, 4})
+    for (int K : {2, 4}) {
+      c.ranks = P, c.perRank = K;
+      const Image got =
+          P == 1 ? renderSingle(vol, c, 160, 120) : renderDistributed(vol, c, 160, 120);
+      EXPECT_LE(maxDiff(want, got), kRegrouped) << "P=" << P << " K=" << K;
+    }
+}
+
 }  // namespace
 }  // namespace br
