@@ -83,6 +83,7 @@ struct Case {
   bool defaults = false;  // skipping and early termination on (else both off)
   bool shade = false;
   int threads = 1;
+  int packets = br::RenderSettings().packets;  // packets in flight (the kernel's default)
 };
 
 void renderBench(benchmark::State& state, Case c) {
@@ -93,6 +94,7 @@ void renderBench(benchmark::State& state, Case c) {
   rs.ert = c.defaults ? 0.99 : 1.0;
   rs.skipEmpty = c.defaults;
   rs.shade = c.shade;
+  rs.packets = c.packets;
   br::Frame f;
   double samples = 0, cpu = 0;
   for (auto _ : state) {
@@ -133,6 +135,10 @@ BENCHMARK_CAPTURE(renderBench, ml256_f32_raw_scalar,
                   Case{kMl256, ScalarType::Float32, SimdMode::Scalar})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
+// Two packets interleaved per loop iteration (the same image; one is the default above).
+BENCHMARK_CAPTURE(renderBench, ml256_f32_raw_packets2,
+                  Case{kMl256, ScalarType::Float32, SimdMode::Native, false, false, 1, 2})
+    ->Unit(benchmark::kMillisecond);
 // A 4 GiB brick (run on its own: --benchmark_filter=ml1024).
 BENCHMARK_CAPTURE(renderBench, ml1024_f32_raw, Case{"builtin:marschner-lobb:1024"})
     ->Unit(benchmark::kMillisecond)

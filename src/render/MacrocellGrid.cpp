@@ -87,7 +87,38 @@ void MacrocellGrid::classify(float uScale, float uBias, const OpacityRangeQuery&
     // The kernel interpolates entries floor(u*(N-1)) and the next one; widen by one entry.
     int j0 = std::max(int(std::floor(u0 * (N - 1))) - 1, 0);
     int j1 = std::min(int(std::floor(u1 * (N - 1))) + 2, N - 1);
-    active[i] = q.max(j0, j1) > 0.0f ? 1 : 0;
+    active[i] = q.max(j0, j1) > 0.0f ? kFar : 0;
+  }
+  markReach();
+}
+
+// Chessboard distance to the nearest inactive macrocell by two raster passes over the 26
+// neighbours (exact for this metric); the grid's outside counts as active, since a ray leaves
+// the brick there anyway.
+void MacrocellGrid::markReach() {
+  const int64_t nx = counts.x, ny = counts.y, nz = counts.z;
+  auto at = [&](int64_t x, int64_t y, int64_t z) -> uint8_t& {
+    return active[size_t((z * ny + y) * nx + x)];
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    const int64_t s = pass == 0 ? 1 : -1;
+    for (int64_t zi = 0; zi < nz; ++zi)
+      for (int64_t yi = 0; yi < ny; ++yi)
+        for (int64_t xi = 0; xi < nx; ++xi) {
+          const int64_t x = s > 0 ? xi : nx - 1 - xi, y = s > 0 ? yi : ny - 1 - yi,
+                        z = s > 0 ? zi : nz - 1 - zi;
+          uint8_t& d = at(x, y, z);
+          if (d == 0) continue;
+          // The 13 neighbours before this one in the pass's raster order.
+          for (int64_t dz = -1; dz <= 0; ++dz)
+            for (int64_t dy = -1; dy <= 1; ++dy)
+              for (int64_t dx = -1; dx <= 1; ++dx) {
+                if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                const int64_t qx = x + s * dx, qy = y + s * dy, qz = z + s * dz;
+                if (qx < 0 || qy < 0 || qz < 0 || qx >= nx || qy >= ny || qz >= nz) continue;
+                d = std::min<uint8_t>(d, uint8_t(std::min(at(qx, qy, qz) + 1, int(kFar))));
+              }
+        }
   }
 }
 

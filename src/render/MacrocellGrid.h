@@ -22,7 +22,14 @@ class MacrocellGrid {
 
   Vec3i counts;                   // macrocells per axis
   std::vector<float> minV, maxV;  // stored-value units; NaN-free (cells of only NaN: min > max)
-  std::vector<uint8_t> active;    // per frame: 1 when the macrocell may contribute
+  // Per frame: 0 where the transfer function makes the macrocell transparent; elsewhere the
+  // chessboard distance to the nearest such macrocell (at most kFar), so that every macrocell
+  // less than active[i] macrocells away on each axis may contribute too: a ray jumps across them.
+  std::vector<uint8_t> active;
+  static constexpr uint8_t kFar = 255;
+
+ private:
+  void markReach();
 };
 
 // Maximum of the classified table's opacity over index ranges in O(1) (a sparse table).

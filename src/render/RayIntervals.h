@@ -33,9 +33,12 @@ class MacrocellWalk {
 
  private:
   bool run(double& ta, double& tb);  // the next run of active macrocells
+  bool advance();
+  bool jump(int r);
   const MarchParams* p_ = nullptr;
   double tNext_[3] = {}, tDelta_[3] = {};  // next face crossing per axis, and its step
-  int64_t m_[3] = {}, step_[3] = {}, index_ = 0;
+  double invDelta_[3] = {};
+  int64_t m_[3] = {}, step_[3] = {}, indexStep_[3] = {}, index_ = 0;
   double t_ = 0, t1_ = 0, phi_ = 0;
   bool done_ = true;
 };

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "render/RayIntervals.h"
@@ -23,56 +24,91 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 #if HWY_TARGET != HWY_SCALAR
-// Gathers two adjacent floats per lane with one 64-bit load each (half as many gathered
-// elements as two 32-bit gathers); `bytes` are byte offsets of the first float. Callers use it
-// for vectors of 4 lanes or more only, so the 1-lane target has none.
-template <class D, class VI>
-HWY_INLINE void GatherPairs(D d, const float* base, VI bytes, hn::Vec<D>& first,
-                            hn::Vec<D>& second) {
-  const hn::Repartition<uint64_t, D> d64;
-  const hn::RebindToSigned<decltype(d64)> di64;
-  const hn::Half<hn::RebindToSigned<D>> dih;
-  const auto* b64 = reinterpret_cast<const uint64_t*>(base);
-  auto lo = hn::GatherOffset(d64, b64, hn::PromoteTo(di64, hn::LowerHalf(dih, bytes)));
-  auto hi = hn::GatherOffset(d64, b64, hn::PromoteTo(di64, hn::UpperHalf(dih, bytes)));
-  const auto flo = hn::BitCast(d, lo), fhi = hn::BitCast(d, hi);
-  first = hn::ConcatEven(d, fhi, flo);
-  second = hn::ConcatOdd(d, fhi, flo);
+// Lane i of the vector is the element at base + bytes[i]: one plain load per lane, the lanes
+// joined by halves. On this project's x86 machine (AMD EPYC, docs/perf.md) a 16-lane 32-bit
+// hardware gather costs 23 cycles and an 8-lane 64-bit one 10.5; the loads and joins take about
+// half of that, and gathers were most of a sample's time.
+template <class D>
+HWY_INLINE hn::Vec<D> LoadLanes(D d, const uint8_t* base, const int32_t* bytes) {
+  if constexpr (hn::MaxLanes(d) == 1) {
+    return hn::LoadU(d, reinterpret_cast<const hn::TFromD<D>*>(base + bytes[0]));
+  } else {
+    const hn::Half<D> dh;
+    return hn::Combine(d, LoadLanes(dh, base, bytes + hn::MaxLanes(dh)),
+                       LoadLanes(dh, base, bytes));
+  }
+}
+
+// Vector q of LoadRgba: 128-bit block c holds the 4 floats at base + bytes[4c + q].
+template <class D>
+HWY_INLINE hn::Vec<D> LoadBlocks(D d, const uint8_t* base, const int32_t* bytes) {
+  if constexpr (hn::MaxLanes(d) == 4) {
+    return hn::LoadU(d, reinterpret_cast<const float*>(base + bytes[0]));
+  } else {
+    const hn::Half<D> dh;
+    return hn::Combine(d, LoadBlocks(dh, base, bytes + hn::MaxLanes(dh)),
+                       LoadBlocks(dh, base, bytes));
+  }
+}
+
+// The four floats (r, g, b, a) at base + bytes[i] for every lane i, as four vectors: one 16-byte
+// load per lane and a 4x4 transpose inside each 128-bit block.
+template <class D>
+HWY_INLINE void LoadRgba(D d, const uint8_t* base, const int32_t* bytes, hn::Vec<D> ch[4]) {
+  const hn::Repartition<double, D> d64;
+  hn::Vec<D> q[4];
+  for (int i = 0; i < 4; ++i) q[i] = LoadBlocks(d, base, bytes + i);
+  const auto t0 = hn::BitCast(d64, hn::InterleaveLower(d, q[0], q[1]));  // r0 r1 g0 g1
+  const auto t1 = hn::BitCast(d64, hn::InterleaveLower(d, q[2], q[3]));  // r2 r3 g2 g3
+  const auto t2 = hn::BitCast(d64, hn::InterleaveUpper(d, q[0], q[1]));  // b0 b1 a0 a1
+  const auto t3 = hn::BitCast(d64, hn::InterleaveUpper(d, q[2], q[3]));  // b2 b3 a2 a3
+  ch[0] = hn::BitCast(d, hn::InterleaveLower(d64, t0, t1));
+  ch[1] = hn::BitCast(d, hn::InterleaveUpper(d64, t0, t1));
+  ch[2] = hn::BitCast(d, hn::InterleaveLower(d64, t2, t3));
+  ch[3] = hn::BitCast(d, hn::InterleaveUpper(d64, t2, t3));
 }
 #endif
 
-// Loads the values at element offsets `off` and `off + 1` (x neighbours) as floats. One- and
-// two-byte types fetch both neighbours with one 32-bit gather (the brick is padded for it).
+// The two values a 32-bit word holds at its first element of a 1- or 2-byte type T (x
+// neighbours: the brick is padded so the word of the last value stays inside it), as floats.
+template <typename T, class D, class VI>
+HWY_INLINE void SplitPair(D d, VI w, hn::Vec<D>& v0, hn::Vec<D>& v1) {
+  const hn::RebindToSigned<D> di;
+  VI a, c;
+  if constexpr (std::is_same_v<T, uint8_t>) {
+    a = hn::And(w, hn::Set(di, 0xFF));
+    c = hn::And(hn::ShiftRight<8>(w), hn::Set(di, 0xFF));
+  } else if constexpr (std::is_same_v<T, int8_t>) {
+    a = hn::ShiftRight<24>(hn::ShiftLeft<24>(w));
+    c = hn::ShiftRight<24>(hn::ShiftLeft<16>(w));
+  } else if constexpr (std::is_same_v<T, uint16_t>) {
+    a = hn::And(w, hn::Set(di, 0xFFFF));
+    c = hn::And(hn::ShiftRight<16>(w), hn::Set(di, 0xFFFF));
+  } else {
+    a = hn::ShiftRight<16>(hn::ShiftLeft<16>(w));
+    c = hn::ShiftRight<16>(w);
+  }
+  v0 = hn::ConvertTo(d, a);
+  v1 = hn::ConvertTo(d, c);
+}
+
+// Types whose x neighbours come with one load per lane (a 32-bit word or a pair of floats).
+template <typename T>
+constexpr bool kPairLoads = sizeof(T) <= 2 || std::is_same_v<T, float>;
+
+// Loads the values at element offsets `off` and `off + 1` (x neighbours) as floats, by the
+// 1-lane kernel and the types without pair loads.
 template <typename T, class D, class VI>
 HWY_INLINE void LoadPair(D d, const void* base, VI off, hn::Vec<D>& v0, hn::Vec<D>& v1) {
   const hn::RebindToSigned<D> di;
   if constexpr (sizeof(T) == 1 || sizeof(T) == 2) {
     const auto* b32 = static_cast<const int32_t*>(base);
-    VI w = hn::GatherOffset(di, b32, sizeof(T) == 1 ? off : hn::ShiftLeft<1>(off));
-    VI a, c;
-    if constexpr (std::is_same_v<T, uint8_t>) {
-      a = hn::And(w, hn::Set(di, 0xFF));
-      c = hn::And(hn::ShiftRight<8>(w), hn::Set(di, 0xFF));
-    } else if constexpr (std::is_same_v<T, int8_t>) {
-      a = hn::ShiftRight<24>(hn::ShiftLeft<24>(w));
-      c = hn::ShiftRight<24>(hn::ShiftLeft<16>(w));
-    } else if constexpr (std::is_same_v<T, uint16_t>) {
-      a = hn::And(w, hn::Set(di, 0xFFFF));
-      c = hn::And(hn::ShiftRight<16>(w), hn::Set(di, 0xFFFF));
-    } else {
-      a = hn::ShiftRight<16>(hn::ShiftLeft<16>(w));
-      c = hn::ShiftRight<16>(w);
-    }
-    v0 = hn::ConvertTo(d, a);
-    v1 = hn::ConvertTo(d, c);
+    SplitPair<T>(d, hn::GatherOffset(di, b32, sizeof(T) == 1 ? off : hn::ShiftLeft<1>(off)), v0,
+                 v1);
   } else if constexpr (std::is_same_v<T, float>) {
-    if constexpr (hn::MaxLanes(d) >= 4) {
-      GatherPairs(d, static_cast<const float*>(base), hn::ShiftLeft<2>(off), v0, v1);
-    } else {
-      const auto* bf = static_cast<const float*>(base);
-      v0 = hn::GatherIndex(d, bf, off);
-      v1 = hn::GatherIndex(d, bf, hn::Add(off, hn::Set(di, 1)));
-    }
+    const auto* bf = static_cast<const float*>(base);
+    v0 = hn::GatherIndex(d, bf, off);
+    v1 = hn::GatherIndex(d, bf, hn::Add(off, hn::Set(di, 1)));
   } else if constexpr (std::is_same_v<T, int32_t>) {
     const auto* bi = static_cast<const int32_t*>(base);
     v0 = hn::ConvertTo(d, hn::GatherIndex(di, bi, off));
@@ -92,37 +128,201 @@ HWY_INLINE void LoadPair(D d, const void* base, VI off, hn::Vec<D>& v0, hn::Vec<
   }
 }
 
+// x-neighbour pairs of values around each lane's element offset `off`: at(delta) loads the
+// values at off + delta and off + delta + 1. The pair-load path stores the byte offsets once, so
+// every further pair is plain loads from a shifted base.
+template <typename T, class D>
+class Pairs {
+ public:
+  using V = hn::Vec<D>;
+  using VI = hn::Vec<hn::RebindToSigned<D>>;
+  Pairs(D d, const MarchParams& p, VI off) : d_(d), p_(p), off_(off) {
+#if HWY_TARGET != HWY_SCALAR
+    if constexpr (kLoads) {
+      const hn::RebindToSigned<D> di;
+      hn::Store(hn::Mul(off, hn::Set(di, int32_t(sizeof(T)))), di, bytes_);
+    }
+#endif
+  }
+  void at(int32_t delta, V& v0, V& v1) const {
+#if HWY_TARGET != HWY_SCALAR
+    if constexpr (kLoads) {
+      const uint8_t* row =
+          static_cast<const uint8_t*>(p_.voxels) + ptrdiff_t(delta) * ptrdiff_t(sizeof(T));
+      if constexpr (std::is_same_v<T, float>) {
+        const hn::Repartition<uint64_t, D> d64;
+        const auto lo = hn::BitCast(d_, LoadLanes(d64, row, bytes_));
+        const auto hi = hn::BitCast(d_, LoadLanes(d64, row, bytes_ + N / 2));
+        v0 = hn::ConcatEven(d_, hi, lo);
+        v1 = hn::ConcatOdd(d_, hi, lo);
+      } else {
+        SplitPair<T>(d_, LoadLanes(hn::RebindToSigned<D>(), row, bytes_), v0, v1);
+      }
+      return;
+    }
+#endif
+    const hn::RebindToSigned<D> di;
+    LoadPair<T>(d_, p_.voxels, hn::Add(off_, hn::Set(di, delta)), v0, v1);
+  }
+
+ private:
+  static constexpr size_t N = hn::MaxLanes(D());
+  static constexpr bool kLoads = N >= 4 && kPairLoads<T>;
+  D d_;
+  const MarchParams& p_;
+  VI off_;
+  HWY_ALIGN int32_t bytes_[N];
+};
+
+// Each lane's cell: the weights inside it and its local first corner per axis (unclamped: lanes
+// past the brick's end read clamped corners and are never blended).
+template <class D>
+struct Cell {
+  hn::Vec<D> f[3];
+  hn::Vec<hn::RebindToSigned<D>> l[3];
+};
+
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE Cell<D> Locate(D d, const MarchParams& p, V x, V y, V z) {
+  const hn::RebindToSigned<D> di;
+  Cell<D> c;
+  const V pos[3] = {x, y, z};
+  for (int a = 0; a < 3; ++a) {
+    V ca = hn::Min(hn::Max(pos[a], hn::Zero(d)), hn::Set(d, p.nMax[a]));
+    const auto i = hn::Min(hn::ConvertTo(di, hn::Floor(ca)), hn::Set(di, p.iMax[a]));
+    c.f[a] = hn::Sub(ca, hn::ConvertTo(d, i));
+    c.l[a] = hn::Sub(i, hn::Set(di, p.storedLo[a]));
+  }
+  return c;
+}
+
+// Each lane's local first corner clamped into the brick ([0, lMax] per axis), and its element
+// offset.
+template <class VI>
+HWY_INLINE VI CornerOffset(const MarchParams& p, const VI l[3], VI clamped[3]) {
+  const hn::DFromV<VI> di;
+  for (int a = 0; a < 3; ++a)
+    clamped[a] = hn::Min(hn::Max(l[a], hn::Zero(di)), hn::Set(di, p.lMax[a]));
+  return hn::Add(clamped[0], hn::Add(hn::Mul(clamped[1], hn::Set(di, p.size[0])),
+                                     hn::Mul(clamped[2], hn::Set(di, p.size[0] * p.size[1]))));
+}
+
+// Linear interpolation a + f (b - a), the kernel's one form of it.
+template <class V>
+HWY_INLINE V Lerp(V f, V a, V b) {
+  return hn::MulAdd(f, hn::Sub(b, a), a);
+}
+
 // Trilinear reconstruction at value-index coordinates (x, y, z) of the global lattice.
 template <typename T, class D, class V = hn::Vec<D>>
 HWY_INLINE V Sample(D d, const MarchParams& p, V x, V y, V z) {
+  const Cell<D> c = Locate(d, p, x, y, z);
+  hn::Vec<hn::RebindToSigned<D>> l[3];
+  const Pairs<T, D> pairs(d, p, CornerOffset(p, c.l, l));
+  V v[8];
+  const int32_t rows[4] = {0, p.strideY, p.strideZ, p.strideY + p.strideZ};
+  for (int r = 0; r < 4; ++r) pairs.at(rows[r], v[2 * r], v[2 * r + 1]);
+  const V c00 = Lerp(c.f[0], v[0], v[1]), c10 = Lerp(c.f[0], v[2], v[3]);
+  const V c01 = Lerp(c.f[0], v[4], v[5]), c11 = Lerp(c.f[0], v[6], v[7]);
+  return Lerp(c.f[2], Lerp(c.f[1], c00, c10), Lerp(c.f[1], c01, c11));
+}
+
+// A sample and its gradient by central differences one value apart, in value units per value
+// index: the trilinear values at +-1 on each axis.
+template <class V>
+struct Sampled {
+  V v, g[3];
+};
+
+// The gradient from seven separate reconstructions, each clamping its own coordinate: the
+// reference the shared form below is tested against (RenderSettings::separateGradients).
+template <typename T, class D, class V = hn::Vec<D>>
+HWY_INLINE Sampled<V> SampleGradientSeparately(D d, const MarchParams& p, V x, V y, V z) {
+  const V one = hn::Set(d, 1.0f);
+  Sampled<V> s;
+  s.v = Sample<T>(d, p, x, y, z);
+  s.g[0] = hn::Sub(Sample<T>(d, p, hn::Add(x, one), y, z), Sample<T>(d, p, hn::Sub(x, one), y, z));
+  s.g[1] = hn::Sub(Sample<T>(d, p, x, hn::Add(y, one), z), Sample<T>(d, p, x, hn::Sub(y, one), z));
+  s.g[2] = hn::Sub(Sample<T>(d, p, x, y, hn::Add(z, one)), Sample<T>(d, p, x, y, hn::Sub(z, one)));
+  return s;
+}
+
+// The sample and its gradient from the 32 values around the cell, shared between the seven
+// reconstructions (16 pair loads instead of 7 x 4), every reconstruction with the sample's own
+// weights. A neighbour index outside the brick's stored values is clamped to them, which at the
+// volume's faces is the volume's edge value (as clamping the coordinate does); inside the volume
+// the ghost layers (2 when shading) keep every blended lane's neighbours stored.
+template <typename T, class D, class V = hn::Vec<D>>
+HWY_INLINE Sampled<V> SampleGradient(D d, const MarchParams& p, V x, V y, V z) {
   const hn::RebindToSigned<D> di;
   using VI = hn::Vec<decltype(di)>;
-  V f[3];
-  VI l[3];
-  V c[3] = {x, y, z};
+  const Cell<D> c = Locate(d, p, x, y, z);
+  VI l[3], lo[3], hi[3];  // clamped first corner; whether a lower / upper neighbour is stored
+  const VI off = CornerOffset(p, c.l, l);
   for (int a = 0; a < 3; ++a) {
-    V ca = hn::Min(hn::Max(c[a], hn::Zero(d)), hn::Set(d, p.nMax[a]));
-    VI i = hn::Min(hn::ConvertTo(di, hn::Floor(ca)), hn::Set(di, p.iMax[a]));
-    f[a] = hn::Sub(ca, hn::ConvertTo(d, i));
-    // Lanes past the brick's end (never blended) are clamped so they read inside it.
-    l[a] = hn::Min(hn::Max(hn::Sub(i, hn::Set(di, p.storedLo[a])), hn::Zero(di)),
-                   hn::Set(di, p.lMax[a]));
+    lo[a] = hn::VecFromMask(di, hn::Gt(l[a], hn::Zero(di)));                // -1 where l > 0
+    hi[a] = hn::VecFromMask(di, hn::Lt(l[a], hn::Set(di, p.size[a] - 2)));  // -1 where l+2 stored
   }
-  VI off = hn::Add(l[0], hn::Add(hn::Mul(l[1], hn::Set(di, p.size[0])),
-                                 hn::Mul(l[2], hn::Set(di, p.size[0] * p.size[1]))));
-  VI dy = hn::Set(di, p.strideY), dz = hn::Set(di, p.strideZ);
-  V v000, v100, v010, v110, v001, v101, v011, v111;
-  LoadPair<T>(d, p.voxels, off, v000, v100);
-  LoadPair<T>(d, p.voxels, hn::Add(off, dy), v010, v110);
-  LoadPair<T>(d, p.voxels, hn::Add(off, dz), v001, v101);
-  LoadPair<T>(d, p.voxels, hn::Add(off, hn::Add(dy, dz)), v011, v111);
-  V c00 = hn::MulAdd(f[0], hn::Sub(v100, v000), v000);
-  V c10 = hn::MulAdd(f[0], hn::Sub(v110, v010), v010);
-  V c01 = hn::MulAdd(f[0], hn::Sub(v101, v001), v001);
-  V c11 = hn::MulAdd(f[0], hn::Sub(v111, v011), v011);
-  V c0 = hn::MulAdd(f[1], hn::Sub(c10, c00), c00);
-  V c1 = hn::MulAdd(f[1], hn::Sub(c11, c01), c01);
-  return hn::MulAdd(f[2], hn::Sub(c1, c0), c0);
+  const VI sy = hn::Set(di, p.strideY), sz = hn::Set(di, p.strideZ);
+  const V fx = c.f[0], fy = c.f[1], fz = c.f[2];
+  // Along x, pairs from l - 1 and l + 1, each clamped into the row.
+  const auto xLo = hn::RebindMask(d, hn::Lt(lo[0], hn::Zero(di)));
+  const auto xHi = hn::RebindMask(d, hn::Lt(hi[0], hn::Zero(di)));
+  const Pairs<T, D> xm(d, p, hn::Add(off, lo[0]));
+  const Pairs<T, D> xp(d, p, hn::Sub(off, hi[0]));
+  V cx[2][2], cxm[2][2], cxp[2][2];  // x-interpolated at x, x - 1, x + 1 for rows y+dy, z+dz
+  for (int dz = 0; dz < 2; ++dz)
+    for (int dy = 0; dy < 2; ++dy) {
+      const int32_t row = dy * p.strideY + dz * p.strideZ;
+      V m0, m1, p0, p1;
+      xm.at(row, m0, m1);
+      xp.at(row, p0, p1);
+      const V a0 = hn::IfThenElse(xLo, m1, m0), a1 = hn::IfThenElse(xHi, p0, p1);
+      cx[dy][dz] = Lerp(fx, a0, a1);
+      cxm[dy][dz] = Lerp(fx, m0, a0);
+      cxp[dy][dz] = Lerp(fx, a1, p1);
+    }
+  // Rows at y - 1 and y + 2 (per z + e), and at z - 1 and z + 2 (per y + e), clamped likewise.
+  const Pairs<T, D> ym(d, p, hn::Sub(off, hn::And(lo[1], sy)));
+  const Pairs<T, D> yp(d, p, hn::Add(off, hn::Add(sy, hn::And(hi[1], sy))));
+  const Pairs<T, D> zm(d, p, hn::Sub(off, hn::And(lo[2], sz)));
+  const Pairs<T, D> zp(d, p, hn::Add(off, hn::Add(sz, hn::And(hi[2], sz))));
+  V yM[2], yP[2], zM[2], zP[2];
+  for (int e = 0; e < 2; ++e) {
+    V a0, a1;
+    ym.at(e * p.strideZ, a0, a1);
+    yM[e] = Lerp(fx, a0, a1);
+    yp.at(e * p.strideZ, a0, a1);
+    yP[e] = Lerp(fx, a0, a1);
+    zm.at(e * p.strideY, a0, a1);
+    zM[e] = Lerp(fx, a0, a1);
+    zp.at(e * p.strideY, a0, a1);
+    zP[e] = Lerp(fx, a0, a1);
+  }
+  auto tri = [&](const V q[2][2]) {
+    return Lerp(fz, Lerp(fy, q[0][0], q[1][0]), Lerp(fy, q[0][1], q[1][1]));
+  };
+  Sampled<V> s;
+  s.v = tri(cx);
+  s.g[0] = hn::Sub(tri(cxp), tri(cxm));
+  const V yPlus = Lerp(fz, Lerp(fy, cx[1][0], yP[0]), Lerp(fy, cx[1][1], yP[1]));
+  const V yMinus = Lerp(fz, Lerp(fy, yM[0], cx[0][0]), Lerp(fy, yM[1], cx[0][1]));
+  s.g[1] = hn::Sub(yPlus, yMinus);
+  const V zPlus = Lerp(fz, Lerp(fy, cx[0][1], cx[1][1]), Lerp(fy, zP[0], zP[1]));
+  const V zMinus = Lerp(fz, Lerp(fy, zM[0], zM[1]), Lerp(fy, cx[0][0], cx[1][0]));
+  s.g[2] = hn::Sub(zPlus, zMinus);
+  // A coordinate clamped to the lattice (the outer half cell of zonal data) moves the sample but
+  // not its neighbours at +-1: those lanes take the separate reconstructions, lane by lane.
+  const V pos[3] = {x, y, z};
+  auto outside = hn::Or(hn::Lt(x, hn::Zero(d)), hn::Gt(x, hn::Set(d, p.nMax[0])));
+  for (int a = 1; a < 3; ++a)
+    outside =
+        hn::Or(outside, hn::Or(hn::Lt(pos[a], hn::Zero(d)), hn::Gt(pos[a], hn::Set(d, p.nMax[a]))));
+  if (!hn::AllFalse(d, outside)) {
+    const Sampled<V> e = SampleGradientSeparately<T>(d, p, x, y, z);
+    for (int a = 0; a < 3; ++a) s.g[a] = hn::IfThenElse(outside, e.g[a], s.g[a]);
+  }
+  return s;
 }
 
 // A classified sample per lane: premultiplied colour and 1 - alpha.
@@ -135,25 +335,34 @@ struct Classified {
 template <typename T, bool kShade, class D, class V = hn::Vec<D>>
 HWY_INLINE Classified<V> Classify(D d, const MarchParams& p, V x, V y, V z, const V light[3]) {
   const hn::RebindToSigned<D> di;
-  V v = Sample<T>(d, p, x, y, z);
+  Sampled<V> s;
+  if constexpr (kShade)
+    s = p.separateGradients ? SampleGradientSeparately<T>(d, p, x, y, z)
+                            : SampleGradient<T>(d, p, x, y, z);
+  else
+    s.v = Sample<T>(d, p, x, y, z);
+  const V v = s.v;
   V u = hn::MulAdd(v, hn::Set(d, p.uScale), hn::Set(d, p.uBias));
   u = hn::Min(hn::Max(u, hn::Zero(d)), hn::Set(d, 1.0f));
   V j = hn::Mul(u, hn::Set(d, 1023.0f));
   auto idx = hn::Min(hn::Max(hn::ConvertTo(di, j), hn::Zero(di)), hn::Set(di, 1022));
   V w = hn::Sub(j, hn::ConvertTo(d, idx));
-  auto i4 = hn::ShiftLeft<2>(idx);
   const float* tb = p.table;
   V ch[4];
+#if HWY_TARGET != HWY_SCALAR
   if constexpr (hn::MaxLanes(d) >= 4) {
-    // Entries j and j+1 as (r,g) and (b,a) pairs: four 64-bit gathers of pairs.
-    auto b = hn::ShiftLeft<2>(i4);
+    // Entries j and j+1 (16 bytes each): a 16-byte load of each per lane.
+    HWY_ALIGN int32_t bytes[hn::MaxLanes(d)];
+    hn::Store(hn::ShiftLeft<4>(idx), di, bytes);
+    const auto* tb8 = reinterpret_cast<const uint8_t*>(tb);
     V e0[4], e1[4];
-    GatherPairs(d, tb, b, e0[0], e0[1]);
-    GatherPairs(d, tb, hn::Add(b, hn::Set(di, 8)), e0[2], e0[3]);
-    GatherPairs(d, tb, hn::Add(b, hn::Set(di, 16)), e1[0], e1[1]);
-    GatherPairs(d, tb, hn::Add(b, hn::Set(di, 24)), e1[2], e1[3]);
+    LoadRgba(d, tb8, bytes, e0);
+    LoadRgba(d, tb8 + 16, bytes, e1);
     for (int c = 0; c < 4; ++c) ch[c] = hn::MulAdd(w, hn::Sub(e1[c], e0[c]), e0[c]);
-  } else {
+  } else
+#endif
+  {
+    const auto i4 = hn::ShiftLeft<2>(idx);
     for (int c = 0; c < 4; ++c) {
       V e0 = hn::GatherIndex(d, tb + c, i4);
       V e1 = hn::GatherIndex(d, tb + 4 + c, i4);
@@ -166,19 +375,13 @@ HWY_INLINE Classified<V> Classify(D d, const MarchParams& p, V x, V y, V z, cons
     for (auto& cv : ch) cv = hn::IfThenZeroElse(nan, cv);
   }
   if constexpr (kShade) {
-    // Gradient by central differences one value apart, in world units; Blinn-Phong with a
-    // headlight (light and view along -ray direction), two-sided, with VisIt's default specular
-    // coefficient 0, so ambient plus diffuse (no option sets specular).
+    // The gradient in world units; Blinn-Phong with a headlight (light and view along -ray
+    // direction), two-sided, with VisIt's default specular coefficient 0, so ambient plus
+    // diffuse (no option sets specular).
     const V one = hn::Set(d, 1.0f);
-    V gx = hn::Mul(
-        hn::Sub(Sample<T>(d, p, hn::Add(x, one), y, z), Sample<T>(d, p, hn::Sub(x, one), y, z)),
-        hn::Set(d, p.gradScale[0]));
-    V gy = hn::Mul(
-        hn::Sub(Sample<T>(d, p, x, hn::Add(y, one), z), Sample<T>(d, p, x, hn::Sub(y, one), z)),
-        hn::Set(d, p.gradScale[1]));
-    V gz = hn::Mul(
-        hn::Sub(Sample<T>(d, p, x, y, hn::Add(z, one)), Sample<T>(d, p, x, y, hn::Sub(z, one))),
-        hn::Set(d, p.gradScale[2]));
+    const V gx = hn::Mul(s.g[0], hn::Set(d, p.gradScale[0]));
+    const V gy = hn::Mul(s.g[1], hn::Set(d, p.gradScale[1]));
+    const V gz = hn::Mul(s.g[2], hn::Set(d, p.gradScale[2]));
     V len2 = hn::MulAdd(gx, gx, hn::MulAdd(gy, gy, hn::Mul(gz, gz)));
     auto flat = hn::Le(len2, hn::Set(d, 1e-20f));
     V inv = hn::Div(one, hn::Sqrt(hn::Max(len2, hn::Set(d, 1e-20f))));
@@ -285,19 +488,22 @@ void FinishLane(Packet<N>& P, size_t i, PartialImage& out) {
   P.k[i] = P.kEnd[i] = 0;
 }
 
-// Marches the tile's rays in packets of neighbouring pixels, one ray per lane, each lane on its
-// own ray's lattice. A lane whose interval ends moves to its ray's next interval; a lane whose
-// ray ends takes the tile's next ray at once (refill: +5% over waiting for the packet's others,
-// docs/perf.md).
-template <typename T, bool kShade, class D>
+// Marches the tile's rays in M packets of neighbouring pixels, one ray per lane, each lane on its
+// own ray's lattice. The M packets are independent chains in one loop iteration, for the loads of
+// one to overlap the arithmetic of the other (M = 2 measured slower than 1, docs/perf.md); a lane
+// computes the same operations in the same order whatever M, so the image is the same bit for bit.
+// A lane whose interval ends moves to its ray's next interval; a lane whose ray ends takes the
+// tile's next ray at once (refill: +5% over waiting for the packet's others, docs/perf.md).
+template <typename T, bool kShade, size_t M, class D>
 void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   using V = hn::Vec<D>;
-  constexpr size_t N = hn::MaxLanes(d);
+  using Mask = hn::Mask<D>;
+  constexpr size_t N = hn::MaxLanes(d), L = M * N;
   constexpr int PW = N >= 16 ? 4 : (N >= 4 ? 2 : 1), PH = int(N) / PW;
   static_assert(PW * PH == int(N), "packets are PW x PH pixels");
   // With termination off, stop only once T is exactly 0: nothing after it can contribute.
   const float tEnd = p.ert >= 1.0f ? 0.0f : 1.0f - p.ert;
-  Packet<N> P{};
+  Packet<L> P{};
   PixelOrder order(tile, PW, PH);
   int x, y;
   auto take = [&](size_t i) {  // the lane's next ray: false when the tile has none left
@@ -318,37 +524,55 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
     return false;
   };
   bool more = true;
-  for (size_t i = 0; i < N; ++i) more = take(i) && more;
+  for (size_t i = 0; i < L; ++i) more = take(i) && more;
   const V one = hn::Set(d, 1.0f), tEndV = hn::Set(d, tEnd);
   for (;;) {
-    V ox = hn::Load(d, P.ox), oy = hn::Load(d, P.oy), oz = hn::Load(d, P.oz);
-    V sx = hn::Load(d, P.sx), sy = hn::Load(d, P.sy), sz = hn::Load(d, P.sz);
-    V k = hn::Load(d, P.k), kEnd = hn::Load(d, P.kEnd);
-    V R = hn::Load(d, P.r), G = hn::Load(d, P.g), B = hn::Load(d, P.b), Tr = hn::Load(d, P.tr);
-    V light[3] = {hn::Load(d, P.lx), hn::Load(d, P.ly), hn::Load(d, P.lz)};
-    auto live = hn::And(hn::Lt(k, kEnd), hn::Gt(Tr, tEndV));
+    V ox[M], oy[M], oz[M], sx[M], sy[M], sz[M], k[M], kEnd[M], R[M], G[M], B[M], Tr[M];
+    V light[M][3];
+    Mask live[M];
+    bool any = false;
+    for (size_t j = 0; j < M; ++j) {
+      const size_t o = j * N;
+      ox[j] = hn::Load(d, P.ox + o), oy[j] = hn::Load(d, P.oy + o), oz[j] = hn::Load(d, P.oz + o);
+      sx[j] = hn::Load(d, P.sx + o), sy[j] = hn::Load(d, P.sy + o), sz[j] = hn::Load(d, P.sz + o);
+      k[j] = hn::Load(d, P.k + o), kEnd[j] = hn::Load(d, P.kEnd + o);
+      R[j] = hn::Load(d, P.r + o), G[j] = hn::Load(d, P.g + o), B[j] = hn::Load(d, P.b + o);
+      Tr[j] = hn::Load(d, P.tr + o);
+      light[j][0] = hn::Load(d, P.lx + o), light[j][1] = hn::Load(d, P.ly + o);
+      light[j][2] = hn::Load(d, P.lz + o);
+      live[j] = hn::And(hn::Lt(k[j], kEnd[j]), hn::Gt(Tr[j], tEndV));
+      any = any || !hn::AllFalse(d, live[j]);
+    }
     uint64_t samples = 0;
-    while (!hn::AllFalse(d, live)) {
-      const V x = hn::MulAdd(k, sx, ox), y = hn::MulAdd(k, sy, oy), z = hn::MulAdd(k, sz, oz);
-      const Classified<V> c = Classify<T, kShade>(d, p, x, y, z, light);
-      R = hn::IfThenElse(live, hn::MulAdd(Tr, c.r, R), R);
-      G = hn::IfThenElse(live, hn::MulAdd(Tr, c.g, G), G);
-      B = hn::IfThenElse(live, hn::MulAdd(Tr, c.b, B), B);
-      Tr = hn::IfThenElse(live, hn::Mul(Tr, c.clear), Tr);
-      samples += hn::CountTrue(d, live);
-      k = hn::Add(k, one);
-      const auto still = hn::And(hn::Lt(k, kEnd), hn::Gt(Tr, tEndV));
-      if (!hn::AllFalse(d, hn::AndNot(still, live))) {
-        live = still;
-        break;  // a lane's interval or ray ended
+    while (any) {
+      bool event = false;
+      any = false;
+      for (size_t j = 0; j < M; ++j) {
+        const V px = hn::MulAdd(k[j], sx[j], ox[j]), py = hn::MulAdd(k[j], sy[j], oy[j]),
+                pz = hn::MulAdd(k[j], sz[j], oz[j]);
+        const Classified<V> c = Classify<T, kShade>(d, p, px, py, pz, light[j]);
+        R[j] = hn::IfThenElse(live[j], hn::MulAdd(Tr[j], c.r, R[j]), R[j]);
+        G[j] = hn::IfThenElse(live[j], hn::MulAdd(Tr[j], c.g, G[j]), G[j]);
+        B[j] = hn::IfThenElse(live[j], hn::MulAdd(Tr[j], c.b, B[j]), B[j]);
+        Tr[j] = hn::IfThenElse(live[j], hn::Mul(Tr[j], c.clear), Tr[j]);
+        samples += hn::CountTrue(d, live[j]);
+        k[j] = hn::Add(k[j], one);
+        const Mask still = hn::And(hn::Lt(k[j], kEnd[j]), hn::Gt(Tr[j], tEndV));
+        event = event || !hn::AllFalse(d, hn::AndNot(still, live[j]));
+        live[j] = still;
+        any = any || !hn::AllFalse(d, still);
       }
-      live = still;
+      if (event) break;  // a lane's interval or ray ended
     }
     st.samples += samples;
-    hn::Store(k, d, P.k);
-    hn::Store(R, d, P.r), hn::Store(G, d, P.g), hn::Store(B, d, P.b), hn::Store(Tr, d, P.tr);
+    for (size_t j = 0; j < M; ++j) {
+      const size_t o = j * N;
+      hn::Store(k[j], d, P.k + o);
+      hn::Store(R[j], d, P.r + o), hn::Store(G[j], d, P.g + o), hn::Store(B[j], d, P.b + o);
+      hn::Store(Tr[j], d, P.tr + o);
+    }
     bool anyLive = false;
-    for (size_t i = 0; i < N; ++i) {
+    for (size_t i = 0; i < L; ++i) {
       if (P.px[i] < 0 || (P.k[i] < P.kEnd[i] && P.tr[i] > tEnd)) {
         anyLive = anyLive || P.px[i] >= 0;
         continue;
@@ -371,10 +595,17 @@ template <class D>
 void Dispatch(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   visitScalarType(p.type, [&](auto value) {
     using T = decltype(value);
+    auto run = [&](auto shade) {
+      constexpr bool kShade = decltype(shade)::value;
+      if (p.packets >= 2)
+        MarchTileT<T, kShade, 2>(d, p, tile, out, st);
+      else
+        MarchTileT<T, kShade, 1>(d, p, tile, out, st);
+    };
     if (p.shade)
-      MarchTileT<T, true>(d, p, tile, out, st);
+      run(std::true_type());
     else
-      MarchTileT<T, false>(d, p, tile, out, st);
+      run(std::false_type());
   });
 }
 

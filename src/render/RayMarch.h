@@ -45,6 +45,8 @@ struct MarchParams {
   bool jitter = false;
   bool localLattice = false;
   float ambient = 0.4f, diffuse = 0.75f;
+  int packets = 1;  // packets in flight per loop iteration (1 or 2; the image is the same)
+  bool separateGradients = false;  // testing: the gradient's 7 reconstructions one by one
 };
 
 struct MarchStats {

@@ -102,6 +102,8 @@ MarchParams marchParams(const Brick& b, const MacrocellGrid* cells, const Volume
   p.jitter = s.jitter;
   p.localLattice = s.localLattice;
   p.ambient = s.ambient, p.diffuse = s.diffuse;
+  p.packets = s.packets;
+  p.separateGradients = s.separateGradients;
   return p;
 }
 

@@ -18,6 +18,12 @@ struct RenderSettings {
   // Testing only: sample each brick from its own entry point instead of the global lattice.
   // This is the seam the global lattice exists to prevent; the negative test uses it.
   bool localLattice = false;
+  // Packets of rays the kernel interleaves per loop iteration (1 or 2): the same image bit for
+  // bit; two measured slower (docs/perf.md), kept for that comparison in tests and microbench.
+  int packets = 1;
+  // Testing only: shading's gradient from seven separate reconstructions (7 x 8 values) instead
+  // of the shared 32 values; the reference the kernel's gradient is tested against.
+  bool separateGradients = false;
 };
 
 }  // namespace br

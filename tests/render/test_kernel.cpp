@@ -1,0 +1,243 @@
+// The sampling kernel on one brick built in memory: what its speed-ups must leave unchanged
+// (skipping, packets in flight, how the screen is cut into tiles) and the shading gradient's
+// shared loads against seven separate reconstructions.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+
+#include "render/Raycaster.h"
+
+namespace br {
+namespace {
+
+struct OneBrick {
+  VolumeInfo info;
+  Brick brick;
+  TransferFunction tf;
+};
+
+// One brick holding the whole volume (ghost 2, as shading loads it), values f(x, y, z).
+OneBrick makeBrick(Vec3i dims, Centering c, ScalarType type,
+                   const std::function<double(int64_t, int64_t, int64_t)>& f) {
+  OneBrick s;
+  s.info.dims = dims;
+  s.info.type = type;
+  s.info.centering = c;
+  s.info.spacing = {1, 1, 1};
+  Brick& b = s.brick;
+  b.owned = {{0, 0, 0}, s.info.cells()};
+  b.stored = storedBox(s.info, b.owned, 2);
+  b.world = cellsToWorld(s.info, b.owned);
+  b.type = type;
+  b.allocate();
+  size_t i = 0;
+  for (int64_t z = b.stored.lo.z; z < b.stored.hi.z; ++z)
+    for (int64_t y = b.stored.lo.y; y < b.stored.hi.y; ++y)
+      for (int64_t x = b.stored.lo.x; x < b.stored.hi.x; ++x, ++i) {
+        const double v = f(x, y, z);
+        if (type == ScalarType::UInt8) {
+          const uint8_t q = uint8_t(std::clamp(v, 0.0, 255.0));
+          std::memcpy(b.data.data() + i, &q, 1);
+        } else {
+          const float q = float(v);
+          std::memcpy(b.data.data() + 4 * i, &q, 4);
+        }
+      }
+  computeValueRange(b, s.info);
+  // Transparent below u = 0.3 (the empty space skipping leaves out), two bumps above.
+  for (int k = 0; k < TransferFunction::kSize; ++k) {
+    const double u = double(k) / (TransferFunction::kSize - 1);
+    const double a = u < 0.3 ? 0.0
+                             : 0.5 * std::exp(-std::pow((u - 0.5) / 0.08, 2)) +
+                                   0.3 * std::exp(-std::pow((u - 0.85) / 0.1, 2));
+    s.tf.table[size_t(k)] = {float(u), float(1 - u), 0.5f, float(a)};
+  }
+  s.tf.lo = 0, s.tf.hi = type == ScalarType::UInt8 ? 255 : 1, s.tf.hasRange = true;
+  return s;
+}
+
+// Concentric shells around a point off the centre, zero (empty) in the volume's upper part:
+// runs of active and empty macrocells of every length along the rays.
+double shells(int64_t x, int64_t y, int64_t z, Vec3i n) {
+  if (z > 2 * n.z / 3) return 0.0;
+  const double dx = double(x) - 0.4 * double(n.x), dy = double(y) - 0.55 * double(n.y),
+               dz = double(z) - 0.3 * double(n.z);
+  const double r = std::sqrt(dx * dx + dy * dy + dz * dz) / double(n.x);
+  return 0.55 + 0.45 * std::cos(14.0 * r);
+}
+
+struct Shot {
+  RenderSettings rs;
+  double azimuth = 30, elevation = 20;
+  bool perspective = true;
+  int width = 61, height = 47;  // odd: packets and tiles end part-way
+};
+
+struct Result {
+  PartialImage image;
+  MarchStats stats;
+};
+
+Camera cameraFor(const OneBrick& s, const Shot& shot) {
+  View3D view = orbit(defaultView(s.info.domain()), shot.azimuth, shot.elevation);
+  view.perspective = shot.perspective;
+  return Camera(view, shot.width, shot.height);
+}
+
+Result render(const OneBrick& s, const Shot& shot) {
+  const FrameSampling fs = prepareSampling(s.tf, s.tf.lo, s.tf.hi, s.info, shot.rs);
+  MacrocellGrid cells(s.brick, s.info);
+  classifyMacrocells(cells, fs);
+  const Camera cam = cameraFor(s, shot);
+  Result r;
+  r.stats =
+      renderBrick(s.brick, shot.rs.skipEmpty ? &cells : nullptr, s.info, cam, fs, shot.rs, r.image);
+  return r;
+}
+
+// Two images of the same rectangle: bit-identical, and the largest channel difference.
+struct Comparison {
+  bool same = false;
+  double maxDiff = 1e9;
+};
+Comparison compare(const PartialImage& a, const PartialImage& b) {
+  Comparison c;
+  if (!(a.rect == b.rect) || a.rgba.size() != b.rgba.size()) return c;
+  c.same = std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)) == 0;
+  c.maxDiff = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i)
+    c.maxDiff = std::max(c.maxDiff, double(std::abs(a.rgba[i] - b.rgba[i])));
+  return c;
+}
+
+// The largest opacity: the tests' pictures must not be empty.
+double maxAlpha(const PartialImage& a) {
+  float m = 0;
+  for (size_t i = 3; i < a.rgba.size(); i += 4) m = std::max(m, a.rgba[i]);
+  return m;
+}
+
+// Skipping (the macrocell walk and its jumps across cubes of active macrocells) must leave every
+// bit of the image and leave out a good part of the samples (the empty upper third and the
+// transparent shells): at most 80% of them may be taken.
+TEST(Kernel, SkippingSavesSamplesAndKeepsEveryBit) {
+  for (Centering c : {Centering::Nodal, Centering::Zonal}) {
+    const Vec3i n{72, 66, 70};
+    const OneBrick s = makeBrick(n, c, ScalarType::Float32, [n](int64_t x, int64_t y, int64_t z) {
+      return shells(x, y, z, n);
+    });
+    for (int mode = 0; mode < 4; ++mode) {
+      Shot shot;
+      shot.rs.shade = mode == 1;
+      shot.perspective = mode != 2;
+      shot.rs.ert = mode == 3 ? 0.99 : 1.0;
+      shot.azimuth = 30 + 25 * mode, shot.elevation = 20 - 15 * mode;
+      shot.rs.skipEmpty = false;
+      const Result all = render(s, shot);
+      shot.rs.skipEmpty = true;
+      const Result skipped = render(s, shot);
+      ASSERT_GT(maxAlpha(all.image), 0.2) << "mode " << mode;
+      const Comparison cmp = compare(all.image, skipped.image);
+      EXPECT_TRUE(cmp.same) << "mode " << mode << " " << centeringName(c) << ": differs by up to "
+                            << cmp.maxDiff;
+      EXPECT_LT(double(skipped.stats.samples), 0.8 * double(all.stats.samples)) << "mode " << mode;
+      EXPECT_EQ(all.stats.rays, skipped.stats.rays);
+    }
+  }
+}
+
+// Two packets interleaved per loop iteration compute each lane's operations in the same order as
+// one packet: the same image bit for bit, every type and mode.
+TEST(Kernel, InterleavedPacketsEqualOnePacket) {
+  const Vec3i n{40, 44, 38};
+  for (ScalarType t : {ScalarType::Float32, ScalarType::UInt8}) {
+    const double top = t == ScalarType::UInt8 ? 255 : 1;
+    const OneBrick s = makeBrick(n, Centering::Nodal, t, [&](int64_t x, int64_t y, int64_t z) {
+      return top * shells(x, y, z, n);
+    });
+    for (int mode = 0; mode < 3; ++mode) {
+      Shot shot;
+      shot.rs.shade = mode == 1;
+      shot.rs.jitter = mode == 2;
+      shot.rs.ert = mode == 0 ? 1.0 : 0.99;
+      shot.azimuth = -40 + 30 * mode;
+      Result one = render(s, shot);
+      shot.rs.packets = 2;
+      Result two = render(s, shot);
+      ASSERT_GT(maxAlpha(one.image), 0.2);
+      const Comparison cmp = compare(one.image, two.image);
+      EXPECT_TRUE(cmp.same) << scalarName(t) << " mode " << mode << ": up to " << cmp.maxDiff;
+      EXPECT_EQ(one.stats.samples, two.stats.samples);
+    }
+  }
+}
+
+// A pixel's ray is the same whichever tile marches it: tiles of odd sizes (not multiples of the
+// packet's 4x4 or 2x4 pixels, single rows and columns) give the brick's image bit for bit, in the
+// native and the 1-lane kernel.
+TEST(Kernel, OddTilesEqualTheWholeRectangle) {
+  const Vec3i n{33, 29, 31};
+  const OneBrick s = makeBrick(n, Centering::Zonal, ScalarType::Float32,
+                               [n](int64_t x, int64_t y, int64_t z) { return shells(x, y, z, n); });
+  for (SimdMode mode : {SimdMode::Native, SimdMode::Scalar}) {
+    Shot shot;
+    shot.rs.simd = mode;
+    shot.rs.shade = true;
+    const Result whole = render(s, shot);
+    ASSERT_GT(maxAlpha(whole.image), 0.2);
+    const FrameSampling fs = prepareSampling(s.tf, s.tf.lo, s.tf.hi, s.info, shot.rs);
+    MacrocellGrid cells(s.brick, s.info);
+    classifyMacrocells(cells, fs);
+    const Camera cam = cameraFor(s, shot);
+    const MarchParams p = marchParams(s.brick, &cells, s.info, cam, fs, shot.rs);
+    for (auto [tw, th] : {std::pair{5, 3}, {1, 7}, {13, 1}, {7, 9}}) {
+      PartialImage tiled;
+      tiled.brick = whole.image.brick;
+      tiled.reset(whole.image.rect);
+      const Rect R = whole.image.rect;
+      MarchStats st;
+      for (int y = R.y0; y < R.y1; y += th)
+        for (int x = R.x0; x < R.x1; x += tw)
+          marchTile(p, {x, y, std::min(x + tw, R.x1), std::min(y + th, R.y1)}, tiled, st, mode);
+      const Comparison cmp = compare(whole.image, tiled);
+      EXPECT_TRUE(cmp.same) << tw << "x" << th << " tiles: up to " << cmp.maxDiff;
+      EXPECT_EQ(st.samples, whole.stats.samples) << tw << "x" << th;
+    }
+  }
+}
+
+// The gradient from the 32 values around the cell against seven separate reconstructions: the
+// same trilinear values at +-1 on each axis, the separate ones from a coordinate rounded by the
+// addition of 1 (weights a few ulps apart), and at the volume's faces the same edge values.
+// Measured worst: 2e-7 over these cases; tolerance 2e-6, still 2000 times below one 8-bit level.
+TEST(Kernel, SharedGradientEqualsSeparateReconstructions) {
+  const Vec3i n{36, 30, 34};
+  for (Centering c : {Centering::Nodal, Centering::Zonal})
+    for (ScalarType t : {ScalarType::Float32, ScalarType::UInt8}) {
+      const double top = t == ScalarType::UInt8 ? 255 : 1;
+      const OneBrick s = makeBrick(
+          n, c, t, [&](int64_t x, int64_t y, int64_t z) { return top * shells(x, y, z, n); });
+      for (int mode = 0; mode < 3; ++mode) {
+        Shot shot;
+        shot.rs.shade = true;
+        shot.perspective = mode != 1;
+        shot.azimuth = 20 + 50 * mode, shot.elevation = 35 - 30 * mode;
+        const Result shared = render(s, shot);
+        shot.rs.separateGradients = true;
+        const Result separate = render(s, shot);
+        shot.rs.shade = false;
+        const Result flat = render(s, shot);
+        ASSERT_GT(maxAlpha(shared.image), 0.2);
+        EXPECT_LE(compare(shared.image, separate.image).maxDiff, 2e-6)
+            << centeringName(c) << " " << scalarName(t) << " mode " << mode;
+        // and the test can fail: shading changes the image far more than that
+        EXPECT_GT(compare(shared.image, flat.image).maxDiff, 0.05);
+      }
+    }
+}
+
+}  // namespace
+}  // namespace br
