@@ -313,6 +313,9 @@ HWY_INLINE Sampled<V> SampleGradient(D d, const MarchParams& p, V x, V y, V z) {
   s.g[2] = hn::Sub(zPlus, zMinus);
   // A coordinate clamped to the lattice (the outer half cell of zonal data) moves the sample but
   // not its neighbours at +-1: those lanes take the separate reconstructions, lane by lane.
+  // Nodal positions leave the lattice only by rounding (the box is the lattice's), where both
+  // forms agree to rounding too.
+  if (!p.zonal) return s;
   const V pos[3] = {x, y, z};
   auto outside = hn::Or(hn::Lt(x, hn::Zero(d)), hn::Gt(x, hn::Set(d, p.nMax[0])));
   for (int a = 1; a < 3; ++a)
