@@ -1,7 +1,11 @@
 #include "composite/LocalComposite.h"
 
+#include <algorithm>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include "core/HugePages.h"
 
 namespace br {
 namespace {
@@ -34,6 +38,16 @@ void blendInto(const std::vector<PartialImage>& partials, const std::vector<int>
 }
 
 }  // namespace
+
+void resetWithinImage(PartialImage& buf, const Rect& r, const Rect& image) {
+  const size_t floats = r.empty() ? 0 : size_t(r.area()) * 4;
+  if (buf.rgba.capacity() < floats) {
+    buf.rgba.clear();
+    buf.rgba.reserve(std::max(floats, size_t(image.area()) * 4));
+    adviseHugePages(buf.rgba.data(), buf.rgba.capacity() * sizeof(float));
+  }
+  buf.reset(r);
+}
 
 void compositeInOrder(const std::vector<PartialImage>& partials, const std::vector<int>& order,
                       Image& out) {

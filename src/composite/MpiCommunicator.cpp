@@ -2,12 +2,60 @@
 
 #ifdef BRICKRAY_HAVE_MPI
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cstdint>
+#include <thread>
 
+#include "core/Clock.h"
 #include "core/Error.h"
 
 namespace br {
+
+namespace {
+
+// Waits until done() (one MPI_Test or MPI_Iprobe: each call also drives MPI's progress), spinning
+// for the first kSpinSeconds, as a blocking MPI call would, and then sleeping between tries, 20 us
+// doubling up to 500 us (so a wait overshoots by at most about half its length, and never by more
+// than 0.5 ms). A blocking MPI call spins for the whole wait: a rank waiting for the slowest
+// render (the `wait` stage) burnt 9-11% of the machine's CPU, and where ranks outnumber cores
+// (P = 3, 4 on 2) the spinning rank took the core from the very partner it waited for. Waits
+// within a compositing round are mostly shorter than the spin (a partner encoding its frame);
+// sleeping from the first microseconds made every such wait a scheduler wake-up, which under
+// load measured alpha at 0.5 ms. Adds the seconds it spun to *spun.
+constexpr double kSpinSeconds = 1e-3;
+template <typename Done>
+void waitUntil(Done&& done, double* spun) {
+  if (done()) return;
+  const auto t0 = Clock::now();
+  int sleepUs = 20;
+  bool spinning = true;
+  while (!done()) {
+    if (spinning && secondsSince(t0) < kSpinSeconds) continue;
+    spinning = false;
+    std::this_thread::sleep_for(std::chrono::microseconds(sleepUs));
+    sleepUs = std::min(sleepUs * 2, 500);
+  }
+  *spun += spinning ? secondsSince(t0) : kSpinSeconds;
+}
+
+void wait(MPI_Request& req, double* spun) {
+  waitUntil(
+      [&] {
+        int done = 0;
+        MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+        return done != 0;
+      },
+      spun);
+}
+
+void allreduce(double* v, int n, MPI_Op op, MPI_Comm comm, double* spun) {
+  MPI_Request req;
+  MPI_Iallreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, op, comm, &req);
+  wait(req, spun);
+}
+
+}  // namespace
 
 MpiCommunicator::MpiCommunicator(MPI_Comm comm) : comm_(comm) {
   MPI_Comm_rank(comm_, &rank_);
@@ -19,20 +67,22 @@ MpiCommunicator::~MpiCommunicator() {
 }
 
 void MpiCommunicator::allreduceMax(double* v, int n) {
-  MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, comm_);
+  allreduce(v, n, MPI_MAX, comm_, &spunSeconds_);
 }
 void MpiCommunicator::allreduceMin(double* v, int n) {
-  MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MIN, comm_);
+  allreduce(v, n, MPI_MIN, comm_, &spunSeconds_);
 }
 void MpiCommunicator::allreduceSum(double* v, int n) {
-  MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, comm_);
+  allreduce(v, n, MPI_SUM, comm_, &spunSeconds_);
 }
 
 Verdict MpiCommunicator::firstFailure(const Verdict& mine) {
   // The lowest failing rank speaks for all: MIN over (failed ? rank : size), then it broadcasts
   // its verdict as encodeVerdict's frame (version, kind, length, message), size first.
   int me = mine.failed() ? rank_ : size_, first = size_;
-  MPI_Allreduce(&me, &first, 1, MPI_INT, MPI_MIN, comm_);
+  MPI_Request req;
+  MPI_Iallreduce(&me, &first, 1, MPI_INT, MPI_MIN, comm_, &req);
+  wait(req, &spunSeconds_);
   if (first == size_) return {};
   Bytes frame;
   if (rank_ == first) frame = encodeVerdict(mine);
@@ -62,10 +112,17 @@ void MpiCommunicator::send(int to, int tag, Bytes message) {
 
 Bytes MpiCommunicator::recv(int from, int tag) {
   MPI_Status st;
-  MPI_Probe(from, tag, comm_, &st);
+  waitUntil(
+      [&] {
+        int arrived = 0;
+        MPI_Iprobe(from, tag, comm_, &arrived, &st);
+        return arrived != 0;
+      },
+      &spunSeconds_);
   int count = 0;
   MPI_Get_count(&st, MPI_BYTE, &count);
   Bytes b = takeSpare(size_t(count));
+  growOnce(b, size_t(count));
   b.resize(size_t(count));  // within the spare's capacity: no allocation, no page faults
   MPI_Recv(b.data(), count, MPI_BYTE, from, tag, comm_, MPI_STATUS_IGNORE);
   return b;
@@ -73,7 +130,7 @@ Bytes MpiCommunicator::recv(int from, int tag) {
 
 void MpiCommunicator::flush() {
   for (auto& p : pending_) {
-    MPI_Wait(&p.first, MPI_STATUS_IGNORE);
+    wait(p.first, &spunSeconds_);
     recycle(std::move(p.second));
   }
   pending_.clear();
@@ -81,7 +138,7 @@ void MpiCommunicator::flush() {
 
 namespace {
 constexpr size_t kSpares = 8;  // a round's messages in and out, at the rank counts brickray runs
-}
+}  // namespace
 
 void MpiCommunicator::recycle(Bytes b) {
   if (b.capacity() == 0) return;

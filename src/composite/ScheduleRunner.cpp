@@ -6,6 +6,7 @@
 #include <deque>
 #include <string>
 
+#include "composite/LocalComposite.h"
 #include "composite/SparseImage.h"
 #include "core/Error.h"
 
@@ -138,7 +139,7 @@ void runSchedule(Communicator& comm, const Schedule& s,
       if (cur[size_t(p)] == &h && h.rect == pNext && contains(round.keep[size_t(p)], h.rect))
         continue;
       PartialImage& buf = spare[size_t(p)];  // reset keeps its memory: no page faults when warm
-      buf.reset(pNext);
+      resetWithinImage(buf, pNext, image);
       copyPixels(*cur[size_t(p)], viewOf(buf), clipRect(ext[size_t(p)], round.keep[size_t(p)]));
       std::swap(h, buf);
       cur[size_t(p)] = &h;

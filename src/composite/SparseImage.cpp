@@ -154,6 +154,7 @@ Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse) {
   encodePass(count, src, region);
   const uint64_t payload = count.runs * kSparseRunBytes + count.activeTotal * kSparsePixelBytes;
   Bytes f = std::move(reuse);
+  growOnce(f, kSparseHeaderBytes + payload);
   f.resize(kSparseHeaderBytes + payload);  // every byte is written below
   std::byte* w = f.data();
   put(w, kSparseMagic);

@@ -7,9 +7,22 @@
 #include <string>
 #include <vector>
 
+#include "core/HugePages.h"
+
 namespace br {
 
 using Bytes = std::vector<std::byte>;
+
+// Makes b's capacity at least atLeast bytes. A buffer that must grow drops its contents and gets
+// twice the room (address space: a page is mapped when first written), so that the slightly
+// larger messages of the next frames fit in pages it already mapped, where growing to fit would
+// copy into a fresh allocation and fault in every page again.
+inline void growOnce(Bytes& b, size_t atLeast) {
+  if (b.capacity() >= atLeast) return;
+  b.clear();
+  b.reserve(2 * atLeast);
+  adviseHugePages(b.data(), b.capacity());
+}
 
 // What one rank concluded from a step that may fail on some ranks only: all well, or the kind of
 // error (the exception it becomes on every rank, hence the exit status) and its one sentence.
@@ -57,12 +70,17 @@ class Communicator {
   uint64_t bytesSent() const { return bytesSent_; }
   // Takes n bytes back out of bytesSent(): measureCosts' probes are not compositing traffic.
   void discountBytesSent(uint64_t n) { bytesSent_ -= n; }
+  // Seconds this rank has spent spinning (on its core, doing nothing) while it waited for a
+  // message, a send or a collective since construction: the CPU time of waiting, which the
+  // stats take out of the compositing CPU seconds. 0 where waits do not spin.
+  double spunSeconds() const { return spunSeconds_; }
   // The MPI_Comm this communicator wraps (a pointer to it), or null when it is not MPI: the
   // read stage hands it to MPI-IO and parallel HDF5 without core depending on MPI.
   virtual const void* mpiComm() const { return nullptr; }
 
  protected:
   uint64_t bytesSent_ = 0;
+  double spunSeconds_ = 0;
 };
 
 class SingleProcess final : public Communicator {

@@ -2,9 +2,11 @@
 // (16 bytes per active pixel plus 8 per run plus a 32-byte header) and bad frames failing cleanly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 
+#include "composite/LocalComposite.h"
 #include "composite/SparseImage.h"
 #include "core/Error.h"
 
@@ -194,6 +196,39 @@ TEST_F(BadFrame, RegionMustBeTheExpectedOneInsideTheBuffer) {
   PartialImage small;
   small.reset({0, 0, 3, 3});
   EXPECT_THROW(blendSparse(good, src.rect, viewOf(small), false), InternalError);
+}
+
+}  // namespace
+}  // namespace br
+
+namespace br {
+namespace {
+
+// Buffers reused frame after frame keep their memory as they grow within the image: the same
+// allocation (whose pages stay mapped), never a fresh one to fault in again.
+TEST(ReusedBuffers, ResetWithinImageGrowsOnceToTheImage) {
+  const Rect image{0, 0, 64, 48};
+  PartialImage buf;
+  resetWithinImage(buf, {0, 0, 8, 8}, image);
+  const float* first = buf.rgba.data();
+  EXPECT_EQ(buf.rgba.size(), 8u * 8 * 4);
+  EXPECT_GE(buf.rgba.capacity(), size_t(image.area()) * 4);
+  buf.rgba[5] = 1.0f;
+  resetWithinImage(buf, {10, 10, 64, 48}, image);  // larger: the same memory, transparent
+  EXPECT_EQ(buf.rgba.data(), first);
+  EXPECT_EQ(buf.rect, (Rect{10, 10, 64, 48}));
+  EXPECT_EQ(std::count(buf.rgba.begin(), buf.rgba.end(), 0.0f), ptrdiff_t(buf.rgba.size()));
+}
+
+TEST(ReusedBuffers, GrowOnceLeavesRoomForLargerMessages) {
+  Bytes b;
+  growOnce(b, 1000);
+  const std::byte* first = b.data();
+  EXPECT_GE(b.capacity(), 2000u);
+  b.resize(1000);
+  growOnce(b, 1900);  // fits: nothing moves
+  EXPECT_EQ(b.data(), first);
+  EXPECT_EQ(b.size(), 1000u);
 }
 
 }  // namespace
