@@ -1,35 +1,83 @@
 #!/usr/bin/env bash
-# The cost model of docs/perf.md (issue 11): a plain MPI ping-pong against brickray's
-# communicator and auto's start-up measurement, then for every compositor at P = 2, 3, 4
-# (ML 256^3, 1024x933, one thread a rank) the compositing time measured (composite_s_max, the
-# busiest rank's, after the wait for the slowest render) against the model's prediction.
-# Usage: bench/cost_report.sh [BUILD_DIR] [FRAMES]   (default build/release, 6)
+# The cost model of docs/perf.md (issue 11) against measurement, as one table: a plain MPI
+# ping-pong (alpha, beta) beside the alpha and beta auto's start-up measured in every run, then
+# for every compositor at P = 2, 3, 4 (ML 256^3, 1024x933, one thread a rank, spread bricks) the
+# compositing measured against the model's prediction, and auto's pick against the fastest.
+#
+# Measured compositing work is composite_cpu_s_max: the busiest rank's CPU seconds in the
+# composite stage (the wait for the slowest render excluded; waiting ranks sleep, so what is
+# left is work). The model predicts a rank with a core of its own; where P exceeds the cores
+# (P = 3, 4 on 2) wall time also holds the time a rank sat descheduled, which is the machine's
+# sharing and not compositing, so the verdict is on CPU seconds for every P and the wall time
+# (composite_s_max) is shown beside it. Met: predicted within 20% of measured; auto within 10%
+# of the fastest compositor's measured; alpha and beta within 2x of the ping-pong.
+# Usage: bench/cost_report.sh [BUILD_DIR] [FRAMES]   (default build/release, 10)
+# Environment: PS (default "2 3 4"), CS (default every compositor and auto).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bd=$(readlink -f "${1:-build/release}")
-frames=${2:-6}
+frames=${2:-10}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export OMPI_MCA_rmaps_base_oversubscribe=1
 run=(mpirun --oversubscribe --allow-run-as-root -np)
-echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1 /proc/loadavg)"
-echo "## ping-pong, 2 ranks (one-way seconds per message, medians)"
-"${run[@]}" 2 "$bd/bench/brickray_mpi_pingpong" 50
-echo "## composite measured vs predicted, builtin:marschner-lobb:256 at 1024x933"
+cores=$(nproc)
+echo "# $cores cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1 /proc/loadavg) at the start, $(date -u +%F)"
+"${run[@]}" 2 "$bd/bench/brickray_mpi_pingpong" 50 >"$out/pingpong.txt"
 for p in ${PS:-2 3 4}; do
   for c in ${CS:-direct-send binary-swap radix-k tree reduce auto}; do
     "${run[@]}" "$p" "$bd/brickray" bench builtin:marschner-lobb:256 --size 1024x933 --threads 1 \
-      --frames "$frames" -q --force --compositor "$c" --stats "$out/s.json"
-    python3 - "$out/s.json" "$p" "$c" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1])); s = j["stages_mean_s"]
-m, pr = j["composite_s_max"], j["composite_predicted_s"]
-sent = j["composite_bytes_sent_max"]
-name = sys.argv[3] if sys.argv[3] != "auto" else "auto>" + j["compositor"]
-print(f"P={sys.argv[2]} {name:17s} frame {j['median_frame_s']:.4f} s  wait {s['wait']:.4f} s  "
-      f"composite max {m:.4f} s  predicted {pr:.4f} s ({pr / m if m else 0:.2f}x)  "
-      f"sent/rank {sent / 2**20:.2f} MiB ({sent / m / 1e9 if m else 0:.2f} GB/s of composite)  "
-      f"alpha {j['cost_alpha_s'] * 1e6:.2f} us  beta {j['cost_bytes_per_s'] / 1e9:.2f} GB/s")
-PY
+      --frames "$frames" -q --force --compositor "$c" --stats "$out/$p-$c.json"
   done
 done
+echo "load $(cut -d' ' -f1 /proc/loadavg) at the end"
+python3 - "$out" "$cores" <<'PY'
+import glob, json, os, sys
+out, cores = sys.argv[1], int(sys.argv[2])
+ping = {}
+for line in open(os.path.join(out, "pingpong.txt")):
+    f = line.split()
+    if f and f[0].isdigit():
+        ping[int(f[0])] = (float(f[1]), float(f[2]))  # plain MPI: one-way s, B/s
+alpha_mpi, beta_mpi = ping[8][0], ping[1 << 20][1]
+runs = {}
+for path in glob.glob(os.path.join(out, "*-*.json")):
+    p, c = os.path.basename(path)[:-5].split("-", 1)
+    runs[(int(p), c)] = json.load(open(path))
+print(f"\nping-pong (plain MPI, 2 ranks): alpha {alpha_mpi * 1e6:.2f} us (8 B), "
+      f"beta {beta_mpi / 1e9:.2f} GB/s (1 MiB)\n")
+print("| P | cores | compositor | wall ms | CPU ms | predicted ms | predicted / CPU | within 20% "
+      "| alpha us (x MPI) | beta GB/s (x MPI) |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+met = total = 0
+ab_ok = ab_total = 0
+for (p, c) in sorted(runs, key=lambda k: (k[0], k[1] == "auto", k[1])):
+    j = runs[(p, c)]
+    cpu, wall, pred = j["composite_cpu_s_max"], j["composite_s_max"], j["composite_predicted_s"]
+    ratio = pred / cpu if cpu > 0 else 0
+    ok = abs(ratio - 1) <= 0.2
+    met, total = met + ok, total + 1
+    a, b = j["cost_alpha_s"], j["cost_bytes_per_s"]
+    ab = 0.5 <= a / alpha_mpi <= 2 and 0.5 <= b / beta_mpi <= 2
+    ab_ok, ab_total = ab_ok + ab, ab_total + 1
+    name = c if c != "auto" else "auto > " + j["compositor"]
+    over = f"{cores} (over)" if p > cores else str(cores)
+    print(f"| {p} | {over} | {name} | {wall * 1e3:.2f} | {cpu * 1e3:.2f} | {pred * 1e3:.2f} | "
+          f"{ratio:.2f} | {'met' if ok else 'NOT'} | {a * 1e6:.2f} ({a / alpha_mpi:.2f}x) | "
+          f"{b / 1e9:.2f} ({b / beta_mpi:.2f}x) |")
+print(f"\npredicted within 20% of measured CPU: {met} of {total}; "
+      f"alpha and beta within 2x of the ping-pong: {ab_ok} of {ab_total} runs\n")
+print("| P | auto picked | its CPU ms | fastest | its CPU ms | auto / fastest | within 10% |")
+print("|---|---|---|---|---|---|---|")
+for p in sorted({k[0] for k in runs}):
+    if (p, "auto") not in runs:
+        continue
+    auto = runs[(p, "auto")]
+    named = {c: j for (q, c), j in runs.items() if q == p and c != "auto"}
+    if not named:
+        continue
+    fast = min(named, key=lambda c: named[c]["composite_cpu_s_max"])
+    a, f = auto["composite_cpu_s_max"], named[fast]["composite_cpu_s_max"]
+    print(f"| {p} | {auto['compositor']} | {a * 1e3:.2f} | {fast} | {f * 1e3:.2f} | {a / f:.2f} | "
+          f"{'met' if a <= 1.1 * f else 'NOT'} |")
+PY

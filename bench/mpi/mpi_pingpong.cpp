@@ -125,9 +125,14 @@ int main(int argc, char** argv) {
       std::printf("old measurement %d: alpha %.3g s, beta %.3g B/s\n", k, small,
                   big > small ? double(1 << 18) / (big - small) : 0.0);
   }
-  const br::CommCosts c = br::measureCosts(comm);
-  if (r == 0)
-    std::printf("auto's measureCosts: alpha %.3g s, beta %.3g B/s, gamma %.3g s/pixel\n", c.alpha,
-                c.secondsPerByte > 0 ? 1 / c.secondsPerByte : 0.0, c.secondsPerPixel);
+  for (int h : {256, 933}) {
+    const br::CommCosts c = br::measureCosts(comm, 1024, h);
+    if (r == 0)
+      std::printf(
+          "auto's measureCosts at 1024x%d: alpha %.3g s, beta %.3g B/s, gamma %.3g s/pixel, mu "
+          "%.3g s/pixel\n",
+          h, c.alpha, c.secondsPerByte > 0 ? 1 / c.secondsPerByte : 0.0, c.secondsPerPixel,
+          c.secondsPerPixelCopied);
+  }
   return 0;
 }

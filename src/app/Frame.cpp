@@ -209,6 +209,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
 
   // composite: this rank's bricks in shared memory, then across ranks (result on rank 0).
   t = Clock::now();
+  const double cpu0 = processCpuSeconds(), spun0 = comm.spunSeconds();
   // Only rank 0 holds the full image; the other ranks' memory is their bricks and partials.
   if (distributed && s.rank != 0)
     f.image = Image();
@@ -221,15 +222,19 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   if (!distributed) {
     compositeInOrder(partials, order, f.image);
     f.times.composite = secondsSince(t);
+    f.times.compositeCpu = processCpuSeconds() - cpu0;
   } else {
     // This rank's fragments: a run of one brick is that brick's partial image; longer runs are
     // blended here, in shared memory.
+    // The fragment images are kept between frames (never fewer), so their pages stay mapped.
     std::vector<const PartialImage*> mine;
     size_t used = 0;
-    f.fragments.resize(
+    const size_t runs =
         size_t(std::count_if(fragments.begin(), fragments.end(), [&](const Fragment& fr) {
           return fr.rank == s.rank && fr.bricks.size() > 1;
-        })));  // sized first: `mine` points into it
+        }));
+    if (f.fragments.size() < runs) f.fragments.resize(runs);  // sized first: `mine` points in
+    double blended = 0, cleared = s.rank == 0 ? double(width) * height : 0;  // for the model
     for (size_t i = 0; i < fragments.size(); ++i) {
       const Fragment& fr = fragments[i];
       if (fr.rank != s.rank) continue;
@@ -238,11 +243,15 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
         continue;
       }
       PartialImage& img = f.fragments[used++];
-      img.reset(fragmentRects[i]);
+      resetWithinImage(img, fragmentRects[i], {0, 0, width, height});
       compositeInOrder(partials, fr.bricks, img);
       mine.push_back(&img);
+      cleared += double(img.rect.area());
+      for (int b : fr.bricks)
+        blended += double(partials[size_t(b)].rect.intersect(img.rect).area());
     }
-    double local = secondsSince(t);
+    double local = secondsSince(t), localCpu = processCpuSeconds() - cpu0;
+    const double spunLocal = comm.spunSeconds() - spun0;
     // wait: this rank idle until the slowest rank's partial image is ready (load imbalance),
     // timed as the time in a collective right after the rank's own bricks are composited. It
     // does not change the schedule: every compositor starts with a collective anyway (the
@@ -254,11 +263,19 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     comm.allreduceMax(spread, 4);
     f.times.wait = opacityWait + secondsSince(t);
     t = Clock::now();
+    const double cpu1 = processCpuSeconds(), spun1 = comm.spunSeconds();
     uint64_t before = comm.bytesSent();
     f.report =
         compositor->compositeFragments(comm, mine, owners, fragmentRects, width, height, f.image);
     f.bytesSent = double(comm.bytesSent() - before);
     f.times.composite = local + secondsSince(t);
+    // Work: CPU seconds less the seconds spun waiting (at least 0: a rank descheduled while it
+    // spun spun for less CPU time than the clock says).
+    f.times.compositeCpu = std::max(
+        0.0, localCpu + processCpuSeconds() - cpu1 - spunLocal - (comm.spunSeconds() - spun1));
+    // The model's time for this rank's blending of its fragments and clearing of the output
+    // (summarizeFrame keeps the largest over ranks).
+    f.report.predictedSeconds += predictLocalSeconds(f.report.costs, blended, cleared, 0);
   }
   f.times.total = secondsSince(tFrame);
   f.times.renderMax = spread[0], f.times.renderMin = -spread[1];
@@ -273,15 +290,16 @@ void summarizeFrame(Communicator& comm, double samples, Frame& f) {
     // time is the slowest rank's; samples and bytes summed over ranks.
     double sums[7] = {f.times.metadata,  f.times.overhead, f.times.render, f.times.wait,
                       f.times.composite, samples,          f.bytesSent};
-    double m[4] = {f.times.total, f.bytesSent, f.times.wait, f.times.composite};
+    double m[6] = {f.times.total,     f.bytesSent,          f.times.wait,
+                   f.times.composite, f.times.compositeCpu, f.report.predictedSeconds};
     comm.allreduceSum(sums, 7);
-    comm.allreduceMax(m, 4);
+    comm.allreduceMax(m, 6);
     const double P = double(comm.size());
     f.times.metadata = sums[0] / P, f.times.overhead = sums[1] / P, f.times.render = sums[2] / P;
     f.times.wait = sums[3] / P, f.times.composite = sums[4] / P;
     samples = sums[5], f.bytesSentTotal = sums[6];
     f.times.total = m[0], f.bytesSentMax = m[1], f.times.waitMax = m[2],
-    f.times.compositeMax = m[3];
+    f.times.compositeMax = m[3], f.times.compositeCpu = m[4], f.report.predictedSeconds = m[5];
   }
   f.samples = uint64_t(samples);
   f.times.other = std::max(0.0, f.times.total - f.times.metadata - f.times.overhead -

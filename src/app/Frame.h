@@ -76,6 +76,10 @@ struct StageTimes {
   double renderMin = 0, renderMax = 0;    // over ranks
   double samplesMin = 0, samplesMax = 0;  // this frame's samples per rank, over ranks
   double waitMax = 0, compositeMax = 0;   // over ranks
+  // CPU seconds of the rank's process in `composite` less the seconds it spun waiting
+  // (Communicator::spunSeconds): its compositing work, without the waits and without the time
+  // the rank was descheduled; the largest over ranks.
+  double compositeCpu = 0;
 };
 
 struct Frame {

@@ -87,9 +87,11 @@ void setStages(RunStats& r, const StageTimes& t, const CompositeReport& c, doubl
   r.renderMin = t.renderMin / n, r.renderMax = t.renderMax / n;
   r.samplesPerRankMin = t.samplesMin / n, r.samplesPerRankMax = t.samplesMax / n;
   r.waitMax = t.waitMax / n, r.compositeMax = t.compositeMax / n;
+  r.compositeCpuMax = t.compositeCpu / n;
   r.costAlpha = c.costs.alpha;
   r.costBytesPerSecond = c.costs.secondsPerByte > 0 ? 1 / c.costs.secondsPerByte : 0;
   r.costSecondsPerPixel = c.costs.secondsPerPixel;
+  r.costSecondsPerPixelCopied = c.costs.secondsPerPixelCopied;
   r.compositePredicted = c.predictedSeconds / n;
 }
 
@@ -99,6 +101,7 @@ void addStages(StageTimes& sum, const StageTimes& t) {
   sum.renderMin += t.renderMin, sum.renderMax += t.renderMax;
   sum.samplesMin += t.samplesMin, sum.samplesMax += t.samplesMax;
   sum.waitMax += t.waitMax, sum.compositeMax += t.compositeMax;
+  sum.compositeCpu += t.compositeCpu;
 }
 
 double median(std::vector<double> v) {
@@ -378,9 +381,10 @@ int runBench(Options& o, Communicator& comm) {
     }
     if (r.ranks > 1 && ss.compositor) {  // the baselines run no cost model
       std::printf(
-          "cost model       alpha %.3g s, beta %.3g B/s, %.3g s/pixel: composite "
-          "predicted %.5f s\n",
-          r.costAlpha, r.costBytesPerSecond, r.costSecondsPerPixel, r.compositePredicted);
+          "cost model       alpha %.3g s, beta %.3g B/s, %.3g s/pixel blended, %.3g s/pixel "
+          "copied: composite predicted %.5f s (CPU max %.5f s)\n",
+          r.costAlpha, r.costBytesPerSecond, r.costSecondsPerPixel, r.costSecondsPerPixelCopied,
+          r.compositePredicted, r.compositeCpuMax);
     }
     std::printf("samples          %.3g per frame, %.3g per s of render (%.3g per s per thread)\n",
                 r.samplesPerFrame, r.samplesPerSecond,

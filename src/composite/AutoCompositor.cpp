@@ -1,7 +1,8 @@
 // auto: on first use measures the communicator's latency and bandwidth with ping-pongs between
 // rank pairs and the speed of blending sparse frames, then per frame picks the scheduled
 // algorithm that minimises the cost model of CostModel.h for P, the image size and the active
-// fraction of the partial images, and runs it as the registry's compositor of that name.
+// fraction and rectangles of the partial images (counted once, for the choice and the run), and
+// runs it as the registry's compositor of that name.
 #include <map>
 
 #include "composite/Algorithms.h"
@@ -21,16 +22,16 @@ class AutoCompositor final : public Compositor {
                                      int width, int height, Image& out) override {
     const int F = int(owners.size());
     if (!measured_) {
-      costs_ = measureCosts(comm);
+      costs_ = measureCosts(comm, width, height);
       measured_ = true;
     }
-    const double f = meanActiveFraction(comm, mine, F, width, height);
+    const PartialsLayout layout = measureLayout(comm, mine, owners, rects);
     const int root = firstPositionsOf(owners, comm.size())[0];
-    CompositorChoice c = chooseCompositor(F, width, height, f, costs_, root, &owners);
-    std::unique_ptr<Compositor>& chosen = chosen_[c.name];
-    if (!chosen) chosen = makeScheduledCompositor(scheduleEntry(c.name), &costs_);
-    CompositeReport report =
-        chosen->compositeFragments(comm, mine, owners, rects, width, height, out);
+    CompositorChoice c = chooseCompositor(F, width, height, activeFraction(layout, width, height),
+                                          costs_, root, &owners, &layout);
+    std::unique_ptr<ScheduledCompositor>& chosen = chosen_[c.name];
+    if (!chosen) chosen = std::make_unique<ScheduledCompositor>(scheduleEntry(c.name), &costs_);
+    CompositeReport report = chosen->run(comm, mine, owners, width, height, out, layout);
     report.reason = c.reason;
     return report;
   }
@@ -39,7 +40,7 @@ class AutoCompositor final : public Compositor {
   bool measured_ = false;  // per instance, i.e. per rank: every rank measures on its first call
   CommCosts costs_;
   // The compositors chosen so far, by name (each keeps its schedule across frames).
-  std::map<std::string, std::unique_ptr<Compositor>> chosen_;
+  std::map<std::string, std::unique_ptr<ScheduledCompositor>> chosen_;
 };
 
 }  // namespace

@@ -5,13 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "composite/SparseImage.h"
 #include "core/Error.h"
 
 namespace br {
 namespace {
-
-constexpr double kMessageOverheadBytes = 40;  // frame header plus one run
-constexpr double kBytesPerActivePixel = 16;
 
 struct Load {
   double msgIn = 0, msgOut = 0, bytesIn = 0, bytesOut = 0, pixelsIn = 0, pixelsCopied = 0;
@@ -21,6 +19,10 @@ struct Load {
   }
 };
 
+double area(const Rect& r) {
+  return r.empty() ? 0.0 : double(r.area());
+}
+
 std::string ms(double s) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3g ms", s * 1e3);
@@ -29,75 +31,114 @@ std::string ms(double s) {
 
 }  // namespace
 
+double sparseFrameBytes(const Rect& region, double activePixels) {
+  const double runs = activePixels >= area(region) ? 1 : double(region.height());
+  return double(kSparseHeaderBytes) + double(kSparseRunBytes) * runs +
+         double(kSparsePixelBytes) * activePixels;
+}
+
 double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0Position,
-                      const std::vector<int>* owners) {
+                      const std::vector<int>* owners, const PartialsLayout* layout) {
   BR_CHECK(rank0Position >= 0 && rank0Position < s.ranks);
   f = std::clamp(f, 0.0, 1.0);
-  auto density = [&](double g) { return 1.0 - std::pow(1.0 - f, g); };
   const size_t P = size_t(s.ranks);
   if (owners) BR_CHECK_EQ(owners->size(), P);
+  if (layout) BR_CHECK(layout->rects.size() == P && layout->active.size() == P);
   // Who does a position's work: itself, or with fragments the rank holding it.
   auto rankOf = [&](size_t p) { return owners ? size_t((*owners)[p]) : p; };
   size_t R = P;
   if (owners) R = size_t(*std::max_element(owners->begin(), owners->end())) + 1;
-  std::vector<double> g(P, 1.0);  // partials composited in each position's data
+  // Each position's extent (where its data can be non-transparent, as the executor derives it)
+  // and its active pixels, spread evenly over the extent.
+  const Rect image{0, 0, s.width, s.height};
+  std::vector<Rect> ext(P, image);
+  std::vector<double> active(P, f * area(image));
+  if (layout)
+    for (size_t p = 0; p < P; ++p) {
+      ext[p] = clipRect(layout->rects[p], image);
+      active[p] = std::clamp(layout->active[p], 0.0, area(ext[p]));
+    }
+  auto density = [&](size_t p) { return area(ext[p]) > 0 ? active[p] / area(ext[p]) : 0.0; };
+  std::vector<bool> rewritten(P, false);  // held in the executor's own buffer (after a round)
   double total = 0;
   for (const Round& round : s.rounds) {
     std::vector<Load> load(R);
-    std::vector<double> next(P, 0.0);
-    for (size_t p = 0; p < P; ++p)
-      if (!round.keep[p].empty()) {
-        next[p] = g[p];
-        load[rankOf(p)].pixelsCopied += double(round.keep[p].area()) * density(g[p]);
-      }
+    std::vector<Rect> next(P);
+    // What contributes to each position's next data: (pixels covered, density), independent.
+    std::vector<std::vector<std::pair<double, double>>> parts(P);
+    for (size_t p = 0; p < P; ++p) {
+      next[p] = clipRect(ext[p], round.keep[p]);
+      if (!next[p].empty()) parts[p].emplace_back(area(next[p]), density(p));
+    }
     for (const Transfer& t : round.transfers) {
-      const double active = double(t.region.area()) * density(g[size_t(t.from)]);
-      const double bytes = kBytesPerActivePixel * active + kMessageOverheadBytes;
-      Load& in = load[rankOf(size_t(t.to))];
-      Load& out = load[rankOf(size_t(t.from))];
-      out.pixelsCopied += active, in.pixelsIn += active;
-      if (&in != &out) {  // between two positions of one rank no message
+      const size_t from = size_t(t.from), to = size_t(t.to);
+      const Rect region = clipRect(t.region, ext[from]);
+      if (region.empty()) continue;  // the executor sends nothing
+      const double a = area(region) * density(from);
+      Load& in = load[rankOf(to)];
+      Load& out = load[rankOf(from)];
+      out.pixelsCopied += a, in.pixelsIn += a;  // encoded, then blended
+      if (&in != &out) {                        // between two positions of one rank no message
+        const double bytes = sparseFrameBytes(region, a);
         out.msgOut += 1, out.bytesOut += bytes;
         in.msgIn += 1, in.bytesIn += bytes;
       }
-      next[size_t(t.to)] += g[size_t(t.from)];
+      next[to] = boundingUnion(next[to], region);
+      parts[to].emplace_back(area(region), density(from));
     }
+    for (size_t p = 0; p < P; ++p) {
+      // The executor keeps its buffer where nothing is dropped; otherwise it clears a buffer over
+      // the new extent (half a copy a pixel: it only writes) and copies the kept part, densely.
+      const bool reused = rewritten[p] && next[p] == ext[p] && contains(round.keep[p], ext[p]);
+      if (!reused)
+        load[rankOf(p)].pixelsCopied += 0.5 * area(next[p]) + area(clipRect(ext[p], round.keep[p]));
+      rewritten[p] = true;
+      double transparent = 1;
+      for (const auto& [pixels, d] : parts[p])
+        transparent *= 1 - d * pixels / std::max(area(next[p]), 1.0);
+      active[p] = area(next[p]) * (1 - transparent);
+    }
+    ext = std::move(next);
     double worst = 0;
     for (const Load& l : load) worst = std::max(worst, l.seconds(c));
     total += worst;
-    g = std::move(next);
   }
-  Load gather;  // rank 0 receives every other owned region, copies its own
+  // The gather: rank 0 copies its own regions (densely) while the others encode theirs, then
+  // receives and blends every other owned region.
+  Load gather;
+  std::vector<double> copied(R, 0.0);
+  const size_t root = rankOf(size_t(rank0Position));
   for (size_t p = 0; p < P; ++p) {
-    const double active = double(s.owned[p].area()) * density(g[p]);
-    gather.pixelsCopied = std::max(gather.pixelsCopied, active);  // in parallel: the slowest
-    if (rankOf(p) == rankOf(size_t(rank0Position)) || s.owned[p].empty()) continue;
+    const Rect region = clipRect(s.owned[p], ext[p]);
+    if (region.empty()) continue;
+    const double a = area(region) * density(p);
+    if (rankOf(p) == root) {
+      copied[root] += area(region);
+      continue;
+    }
+    copied[rankOf(p)] += a;
     gather.msgIn += 1;
-    gather.bytesIn += kBytesPerActivePixel * active + kMessageOverheadBytes;
-    gather.pixelsIn += active;
+    gather.bytesIn += sparseFrameBytes(region, a);
+    gather.pixelsIn += a;
   }
+  gather.pixelsCopied = *std::max_element(copied.begin(), copied.end());
   return total + gather.seconds(c);
 }
 
-double predictLocalSeconds(const std::vector<Rect>& rects, int width, int height,
-                           const CommCosts& c) {
-  const Rect image{0, 0, width, height};
-  double worst = 0;
-  for (size_t r = 0; r < rects.size(); ++r) {
-    double pixels = double(clipRect(rects[r], image).area());
-    if (r == 0) pixels += 0.5 * double(image.area());
-    worst = std::max(worst, pixels);
-  }
-  return c.secondsPerPixelCopied * worst;
+double predictLocalSeconds(const CommCosts& c, double pixelsBlended, double pixelsCleared,
+                           double pixelsScanned) {
+  return c.secondsPerPixel * pixelsBlended +
+         0.5 * c.secondsPerPixelCopied * (pixelsCleared + pixelsScanned);
 }
 
 CompositorChoice chooseCompositor(int ranks, int width, int height, double f, const CommCosts& c,
-                                  int rank0Position, const std::vector<int>* owners) {
+                                  int rank0Position, const std::vector<int>* owners,
+                                  const PartialsLayout* layout) {
   std::vector<std::pair<std::string, double>> predicted;
   for (const std::string& name : scheduledAlgorithms())
     predicted.emplace_back(
         name, predictSeconds(scheduleByName(name, ranks, width, height, rank0Position), c, f,
-                             rank0Position, owners));
+                             rank0Position, owners, layout));
   size_t best = 0;
   for (size_t i = 1; i < predicted.size(); ++i)
     if (predicted[i].second < predicted[best].second) best = i;

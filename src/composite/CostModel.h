@@ -21,38 +21,64 @@ struct CommCosts {
 
 // Collective: alpha, beta and gamma measured on this communicator (CostMeasure.cpp), the same
 // bits on every rank.
-CommCosts measureCosts(Communicator& comm);
-// Collective: the mean over ranks of the fraction of the width x height image that is active in
-// the rank's partial image `mine` (exact: a sum of integers), the model's activeFraction.
-double meanActiveFraction(Communicator& comm, const PartialImage& mine, int width, int height);
-// The same over `positions` partial images in all, this rank's being `mine` (fragments).
-double meanActiveFraction(Communicator& comm, const std::vector<const PartialImage*>& mine,
-                          int positions, int width, int height);
+// gamma and mu are measured on width x height pixels (the frame's image: at least 64 x 64).
+CommCosts measureCosts(Communicator& comm, int width = 1024, int height = 933);
+// Each position's active pixels (all four channels not 0) in its partial image, counted on every
+// kActiveRowStride-th row of it and scaled up (a frame's partials are smooth at that scale:
+// counting every row took 0.6 ms at P = 2), the same bits on every rank: collective, an exact
+// sum of integers. `mine` are this rank's images in order of its positions in `owners`.
+constexpr int kActiveRowStride = 4;
+std::vector<double> activePixels(Communicator& comm, const std::vector<const PartialImage*>& mine,
+                                 const std::vector<int>& owners);
 
-// Predicted seconds of `s`, when every partial image is active over a fraction f of the image
-// (assumed spread independently), and rank 0 sits at position rank0Position:
+// Where the partial images lie: per position its rectangle (the executor's extent is its part
+// on the image) and its active pixels (activePixels).
+struct PartialsLayout {
+  std::vector<Rect> rects;
+  std::vector<double> active;
+};
+
+// Collective: rects as given (by position) and active from activePixels.
+PartialsLayout measureLayout(Communicator& comm, const std::vector<const PartialImage*>& mine,
+                             const std::vector<int>& owners, const std::vector<Rect>& rects);
+// The mean over positions of the fraction of the width x height image that is active.
+double activeFraction(const PartialsLayout& layout, int width, int height);
+// The pixels activePixels reads on the rank that reads the most (its rows of its rectangles).
+double scannedPixels(const PartialsLayout& layout, const std::vector<int>& owners);
+
+// The bytes of a sparse frame of `region` carrying activePixels (SparseImage.h): one run when
+// every pixel is active, one a row otherwise.
+double sparseFrameBytes(const Rect& region, double activePixels);
+
+// Predicted seconds of `s`, replaying the executor's work (ScheduleRunner.cpp) on counts:
 //
-//   T = sum over rounds of max over positions p of
+//   T = sum over rounds of max over ranks of the sum over the rank's positions p of
 //         alpha * max(m_in, m_out) + max(b_in, b_out) / beta + n_in / gamma + mu * n_copied
 //     + the same terms for rank 0 receiving every other owned region in the final gather,
 //
-// where m counts p's messages, n_in the active pixels it receives, b the bytes, 16 * active
-// pixels + 40 (header and one run) per message, and n_copied the pixels it encodes into its
-// frames plus those it keeps (copied into the round's new buffer); in the gather the larger of
-// rank 0's copy of its own region and the slowest sender's encoding. A transfer of a region of A
-// pixels from a sender whose data composites g partials carries A * d(g) active pixels, with d(g) =
-// 1 - (1 - f)^g; g adds up along the schedule. Messages that the executor skips because the
-// sender's bricks miss the region are not modelled (the model is blind to rects).
-// With `owners` (fragments: owners[p] is the rank holding position p), a round costs each rank
-// the sum over its positions, and a transfer between two positions of one rank sends no message.
+// where m counts messages, n_in the active pixels received (blended), b the bytes
+// (sparseFrameBytes), and n_copied the active pixels p encodes into its frames, plus, where
+// the executor rewrites p's buffer, the kept part of its extent copied densely and half a pixel
+// for each pixel of the new buffer it clears; in the gather the larger of rank 0's dense copy of
+// its own regions and the slowest sender's encoding. Every position's extent follows the
+// executor's: the part of its rectangle on the image, then what it keeps plus what reaches it;
+// a transfer carries the region clipped to the sender's extent (none when that is empty) at the
+// sender's density (active pixels over its extent); after a round a position's density over its
+// new extent combines what it kept and received as independent layers, 1 - prod(1 - d_i c_i)
+// (c_i the share of the extent each covers). Without `layout` every position's rectangle is the
+// whole image, active over a fraction f of it, so data composited from g partials has density
+// 1 - (1 - f)^g. With `owners` (fragments: owners[p] is the rank holding position p) a transfer
+// between two positions of one rank sends no message.
 double predictSeconds(const Schedule& s, const CommCosts& c, double activeFraction,
-                      int rank0Position, const std::vector<int>* owners = nullptr);
+                      int rank0Position, const std::vector<int>* owners = nullptr,
+                      const PartialsLayout* layout = nullptr);
 
-// Predicted seconds of the compositing that precedes any schedule, on the slowest rank: each rank
-// copies its partial over rects[rank] into the image it composites, and rank 0 first clears the
-// width x height output (half a copy a pixel: it only writes).
-double predictLocalSeconds(const std::vector<Rect>& rects, int width, int height,
-                           const CommCosts& c);
+// Predicted seconds of compositing work outside the schedule on one rank: blending pixels in
+// shared memory (a rank's bricks into its fragments; gamma), clearing pixels (a fragment's image,
+// rank 0's output: half a copy a pixel, it only writes) and scanning them (activePixels reads
+// its rows: half a copy a pixel, it only reads).
+double predictLocalSeconds(const CommCosts& c, double pixelsBlended, double pixelsCleared,
+                           double pixelsScanned);
 
 struct CompositorChoice {
   std::string name;
@@ -64,6 +90,7 @@ struct CompositorChoice {
 // first listed. A pure function: identical inputs on every rank give an identical choice.
 CompositorChoice chooseCompositor(int ranks, int width, int height, double activeFraction,
                                   const CommCosts& c, int rank0Position,
-                                  const std::vector<int>* owners = nullptr);
+                                  const std::vector<int>* owners = nullptr,
+                                  const PartialsLayout* layout = nullptr);
 
 }  // namespace br

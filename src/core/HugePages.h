@@ -10,8 +10,8 @@ namespace br {
 
 // Asks the kernel to back the 2 MiB-aligned part of [data, data + bytes) with huge pages (Linux
 // madvise(MADV_HUGEPAGE); where transparent huge pages are off or "never", or elsewhere, nothing
-// happens). A fresh 4 KiB page costs a fault of ~5 us on this VM: a 15 MiB image buffer
-// first written paid ~19 ms of faults, 8 faults of 2 MiB instead.
+// happens). A fresh 4 KiB page costs a fault of ~5 us or more on this VM: first writes of a
+// 15 MB buffer took 53-87 ms without, 11-46 ms with (at load 5, docs/perf.md).
 inline void adviseHugePages(void* data, size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;

@@ -79,9 +79,11 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["samples_per_rank_max"] = s.samplesPerRankMax;
   j["wait_s_max"] = s.waitMax;
   j["composite_s_max"] = s.compositeMax;
+  j["composite_cpu_s_max"] = s.compositeCpuMax;
   j["cost_alpha_s"] = s.costAlpha;
   j["cost_bytes_per_s"] = s.costBytesPerSecond;
   j["cost_s_per_pixel"] = s.costSecondsPerPixel;
+  j["cost_s_per_pixel_copied"] = s.costSecondsPerPixelCopied;
   j["composite_predicted_s"] = s.compositePredicted;
   j["composite_bytes_sent_max"] = s.compositeBytesSentMax;
   j["composite_bytes_sent_total"] = s.compositeBytesSentTotal;

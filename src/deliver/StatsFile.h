@@ -26,9 +26,11 @@ struct RunStats {
   // Means over frames of the spread over ranks: render seconds, samples, wait and composite.
   double renderMin = 0, renderMax = 0, samplesPerRankMin = 0, samplesPerRankMax = 0;
   double waitMax = 0, compositeMax = 0;
+  double compositeCpuMax = 0;  // CPU seconds of the busiest rank's compositing (no waits)
   // The cost model (CostModel.h) with the costs measured at start-up, and its prediction of the
   // compositing of the compositor that ran (mean over frames); all 0 with one rank.
   double costAlpha = 0, costBytesPerSecond = 0, costSecondsPerPixel = 0, compositePredicted = 0;
+  double costSecondsPerPixelCopied = 0;  // mu
   double compositeBytesSentMax = 0, compositeBytesSentTotal = 0;
   double peakRssMax = 0, peakRssSum = 0;
   std::vector<double> frameSeconds;  // every timed frame, for whoever wants the distribution

@@ -34,8 +34,13 @@ if not st["composite"] <= s["composite_s_max"] * (1 + 1e-9) + 1e-12: errs.append
 P = s["ranks"]
 if not P * s["samples_per_rank_min"] <= s["samples_per_frame"] * (1 + 1e-9) <= P * s["samples_per_rank_max"] * (1 + 2e-9):
     errs.append("samples_per_frame outside ranks x [min, max] per rank")
-for k in ["cost_alpha_s", "cost_bytes_per_s", "cost_s_per_pixel", "composite_predicted_s"]:
+for k in ["cost_alpha_s", "cost_bytes_per_s", "cost_s_per_pixel", "cost_s_per_pixel_copied",
+          "composite_predicted_s", "composite_cpu_s_max"]:
     if not s[k] > 0: errs.append("%s is %r, not positive" % (k, s[k]))
+# CPU seconds of compositing work, less the spin of its waits, never exceed the wall time by
+# more than the clocks' granularity (one thread a rank).
+if not s["composite_cpu_s_max"] <= s["composite_s_max"] * 1.05 + 2e-3:
+    errs.append("composite_cpu_s_max %r above composite_s_max %r" % (s["composite_cpu_s_max"], s["composite_s_max"]))
 '
 vol=builtin:marschner-lobb:48
 for P in 2 3; do
