@@ -38,7 +38,7 @@ for k in ["cost_alpha_s", "cost_bytes_per_s", "cost_s_per_pixel", "cost_s_per_pi
           "composite_predicted_s", "composite_cpu_s_max"]:
     if not s[k] > 0: errs.append("%s is %r, not positive" % (k, s[k]))
 # CPU seconds of compositing work, less the spin of its waits, never exceed the wall time by
-# more than the clocks' granularity (one thread a rank).
+# more than the granularity of the clocks (one thread a rank).
 if not s["composite_cpu_s_max"] <= s["composite_s_max"] * 1.05 + 2e-3:
     errs.append("composite_cpu_s_max %r above composite_s_max %r" % (s["composite_cpu_s_max"], s["composite_s_max"]))
 '
