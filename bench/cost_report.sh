@@ -4,9 +4,9 @@
 # for every compositor at P = 2, 3, 4 (ML 256^3, 1024x933, one thread a rank, spread bricks) the
 # compositing measured against the model's prediction, and auto's pick against the fastest.
 #
-# Measured compositing work is composite_cpu_s_max: the busiest rank's CPU seconds in the
-# composite stage (the wait for the slowest render excluded; waiting ranks sleep, so what is
-# left is work). The model predicts a rank with a core of its own; where P exceeds the cores
+# Measured compositing work is composite_cpu_s_max_median: the busiest rank's CPU seconds in
+# the composite stage (the wait for the slowest render excluded, and the seconds spun waiting),
+# the median over frames (the first frames fault in the pages of growing buffers). The model predicts a rank with a core of its own; where P exceeds the cores
 # (P = 3, 4 on 2) wall time also holds the time a rank sat descheduled, which is the machine's
 # sharing and not compositing, so the verdict is on CPU seconds for every P and the wall time
 # (composite_s_max) is shown beside it. Met: predicted within 20% of measured; auto within 10%
@@ -53,7 +53,7 @@ met = total = 0
 ab_ok = ab_total = 0
 for (p, c) in sorted(runs, key=lambda k: (k[0], k[1] == "auto", k[1])):
     j = runs[(p, c)]
-    cpu, wall, pred = j["composite_cpu_s_max"], j["composite_s_max"], j["composite_predicted_s"]
+    cpu, wall, pred = j["composite_cpu_s_max_median"], j["composite_s_max"], j["composite_predicted_s"]
     ratio = pred / cpu if cpu > 0 else 0
     ok = abs(ratio - 1) <= 0.2
     met, total = met + ok, total + 1
@@ -76,8 +76,8 @@ for p in sorted({k[0] for k in runs}):
     named = {c: j for (q, c), j in runs.items() if q == p and c != "auto"}
     if not named:
         continue
-    fast = min(named, key=lambda c: named[c]["composite_cpu_s_max"])
-    a, f = auto["composite_cpu_s_max"], named[fast]["composite_cpu_s_max"]
+    fast = min(named, key=lambda c: named[c]["composite_cpu_s_max_median"])
+    a, f = auto["composite_cpu_s_max_median"], named[fast]["composite_cpu_s_max_median"]
     print(f"| {p} | {auto['compositor']} | {a * 1e3:.2f} | {fast} | {f * 1e3:.2f} | {a / f:.2f} | "
           f"{'met' if a <= 1.1 * f else 'NOT'} |")
 PY

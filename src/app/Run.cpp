@@ -298,6 +298,7 @@ int runRender(Options& o, Communicator& comm) {
   r.firstFrame = r.meanFrame = r.medianFrame = f.times.total;
   r.fps = f.times.total > 0 ? 1.0 / f.times.total : 0;
   r.frameSeconds = {f.times.total};
+  r.compositeCpuMaxMedian = f.times.compositeCpu;
   r.samplesPerFrame = double(f.samples);
   r.samplesPerSecond = f.times.render > 0 ? double(f.samples) / f.times.render : 0;
   setStages(r, f.times, f.report, 1);
@@ -322,7 +323,7 @@ int runBench(Options& o, Communicator& comm) {
   double first = f.times.total;
   // Rotate about X for the first half of the frames and about Y for the rest, a full turn each.
   int nx = o.frames / 2, ny = o.frames - nx;
-  std::vector<double> frameS;
+  std::vector<double> frameS, compositeCpuS;
   StageTimes sum;
   double samples = 0, sentMax = 0, sentTotal = 0, predicted = 0;
   bool progress = stderrIsTerminal() && !o.quiet && comm.rank() == 0;
@@ -331,6 +332,7 @@ int runBench(Options& o, Communicator& comm) {
                       : rotateAboutAxis(v0, 1, 360.0 * (i - nx + 1) / ny);
     ss.render(v, o);
     frameS.push_back(f.times.total);
+    compositeCpuS.push_back(f.times.compositeCpu);
     addStages(sum, f.times);
     predicted += f.report.predictedSeconds;
     samples += double(f.samples);
@@ -344,6 +346,7 @@ int runBench(Options& o, Communicator& comm) {
   r.firstFrame = first;
   r.meanFrame = std::accumulate(frameS.begin(), frameS.end(), 0.0) / n;
   r.medianFrame = median(frameS);
+  r.compositeCpuMaxMedian = median(compositeCpuS);
   r.fps = r.meanFrame > 0 ? 1.0 / r.meanFrame : 0;
   r.frameSeconds = frameS;
   r.samplesPerFrame = samples / n;

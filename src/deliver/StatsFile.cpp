@@ -80,6 +80,7 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["wait_s_max"] = s.waitMax;
   j["composite_s_max"] = s.compositeMax;
   j["composite_cpu_s_max"] = s.compositeCpuMax;
+  j["composite_cpu_s_max_median"] = s.compositeCpuMaxMedian;
   j["cost_alpha_s"] = s.costAlpha;
   j["cost_bytes_per_s"] = s.costBytesPerSecond;
   j["cost_s_per_pixel"] = s.costSecondsPerPixel;

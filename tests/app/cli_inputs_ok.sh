@@ -157,7 +157,7 @@ keys = ['schema', 'input', 'dims', 'type', 'image', 'ranks', 'threads_per_rank',
         'samples_per_frame', 'samples_per_s', 'read_s', 'stages_mean_s', 'composite_bytes_sent_max',
         'composite_bytes_sent_total', 'peak_rss_bytes_max', 'peak_rss_bytes_sum',
         'render_s_min', 'render_s_max', 'samples_per_rank_min', 'samples_per_rank_max', 'wait_s_max',
-        'composite_s_max', 'composite_cpu_s_max', 'cost_alpha_s', 'cost_bytes_per_s',
+        'composite_s_max', 'composite_cpu_s_max', 'composite_cpu_s_max_median', 'cost_alpha_s', 'cost_bytes_per_s',
         'cost_s_per_pixel', 'cost_s_per_pixel_copied', 'composite_predicted_s']
 bad = [k for k in keys if k not in s]
 bad += ['stages_mean_s.' + k for k in ['metadata', 'overhead', 'render', 'wait', 'composite', 'other']

@@ -35,7 +35,7 @@ P = s["ranks"]
 if not P * s["samples_per_rank_min"] <= s["samples_per_frame"] * (1 + 1e-9) <= P * s["samples_per_rank_max"] * (1 + 2e-9):
     errs.append("samples_per_frame outside ranks x [min, max] per rank")
 for k in ["cost_alpha_s", "cost_bytes_per_s", "cost_s_per_pixel", "cost_s_per_pixel_copied",
-          "composite_predicted_s", "composite_cpu_s_max"]:
+          "composite_predicted_s", "composite_cpu_s_max", "composite_cpu_s_max_median"]:
     if not s[k] > 0: errs.append("%s is %r, not positive" % (k, s[k]))
 # CPU seconds of compositing work, less the spin of its waits, never exceed the wall time by
 # more than the granularity of the clocks (one thread a rank).
