@@ -278,11 +278,10 @@ struct Delivery {
       encode = secondsSince(tp);
       res.stats = stats(r, fr, still, rss, encode, res.bytes->size());
       hub.frameDone(job, res);
-    }
-    if (still)
       scale.afterStill(secondsSince(cycleStart));
-    else
+    } else {
       scale.afterFrame(secondsSince(cycleStart));
+    }
   }
 
   Json stats(const ServeRank& r, const Frame& fr, bool still, double rss, double encode,

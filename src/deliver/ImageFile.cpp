@@ -115,7 +115,8 @@ void pngFlush(png_structp) {}
 // Returns false with err filled on failure. Plain C locals only (see the file comment). Writes
 // to f, or to `memory` (at zlib's fastest level: the stills of brickray serve) when f is null.
 // With f null, `memory` receives the file and idat/idatBytes is its zlib stream of the filtered
-// rows, compressed beforehand (deflatedRows): libpng writes the chunks around it.
+// rows, compressed beforehand (deflatedRows): libpng writes the chunks around it, and `rows` is
+// not read.
 bool encodePng(FILE* f, std::vector<unsigned char>* memory, png_bytep* rows, int w, int h,
                const unsigned char* idat, size_t idatBytes, PngError& err) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, pngOnError, pngOnWarning);
@@ -162,7 +163,6 @@ std::vector<unsigned char> deflatedRows(const unsigned char* rgb, int w, int h) 
   const size_t n = static_cast<size_t>(strips);
   std::vector<std::vector<unsigned char>> parts(n);
   std::vector<uLong> adlers(n);
-  std::vector<size_t> lengths(n);
   std::vector<int> failed(n, 0);
   tbb::parallel_for(0, strips, [&](int k) {
     const int y0 = k * kStripRows, y1 = std::min(h, y0 + kStripRows);
@@ -190,7 +190,6 @@ std::vector<unsigned char> deflatedRows(const unsigned char* rgb, int w, int h) 
     part.resize(part.size() - z.avail_out);
     deflateEnd(&z);
     adlers[size_t(k)] = adler32(adler32(0, nullptr, 0), filtered.data(), uInt(filtered.size()));
-    lengths[size_t(k)] = filtered.size();
   });
   if (std::find(failed.begin(), failed.end(), 1) != failed.end())
     throw OutputError("the PNG could not be encoded: zlib's deflate failed");
@@ -198,7 +197,8 @@ std::vector<unsigned char> deflatedRows(const unsigned char* rgb, int w, int h) 
   uLong adler = adler32(0, nullptr, 0);
   for (int k = 0; k < strips; ++k) {
     z.insert(z.end(), parts[size_t(k)].begin(), parts[size_t(k)].end());
-    adler = adler32_combine(adler, adlers[size_t(k)], z_off_t(lengths[size_t(k)]));
+    const int rows = std::min(h, (k + 1) * kStripRows) - k * kStripRows;
+    adler = adler32_combine(adler, adlers[size_t(k)], z_off_t(rowBytes * size_t(rows)));
   }
   for (int b = 3; b >= 0; --b) z.push_back(static_cast<unsigned char>(adler >> (8 * b)));
   return z;
@@ -274,14 +274,11 @@ std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>
 
 std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int width, int height) {
   BR_CHECK_EQ(rgb.size(), size_t(width) * size_t(height) * 3);
-  std::vector<png_bytep> rows(static_cast<size_t>(height));
-  for (int y = 0; y < height; ++y)
-    rows[size_t(y)] = const_cast<png_bytep>(rgb.data()) + size_t(y) * width * 3;
   const std::vector<unsigned char> idat = deflatedRows(rgb.data(), width, height);
   std::vector<unsigned char> out;
   out.reserve(idat.size() + 4096);  // the chunks around it: never reallocated inside libpng
   PngError err;
-  if (!encodePng(nullptr, &out, rows.data(), width, height, idat.data(), idat.size(), err))
+  if (!encodePng(nullptr, &out, nullptr, width, height, idat.data(), idat.size(), err))
     throw OutputError(std::string("the PNG could not be encoded: ") + err.message);
   return out;
 }
