@@ -95,7 +95,9 @@ await L.main(async () => {
       await page.waitForFunction(() => window.brickray.frameLog.some((f) => f.header.still && f.header.lossless), { timeout: 120000, polling: 5 });
       const [f, g] = await page.evaluate(() => [window.brickray.frameLog.find((x) => x.header.still), window.brickray.frameLog.find((x) => x.header.still && x.header.lossless)]);
       atViews.push({ view: i, latency_ms: f.t - k0, lossless_ms: g.t - k0, bench_frame_ms: bench.frame_s[i] * 1000, frame_ms: f.header.stats.frame_s * 1000,
-                     jpeg_encode_ms: f.header.stats.encode_s * 1000, png_encode_ms: g.header.stats.encode_s * 1000 });
+                     jpeg_encode_ms: f.header.stats.encode_s * 1000, png_encode_ms: g.header.stats.encode_s * 1000,
+                     // after the engine's frame and encode, until the page has the message; then until drawn
+                     to_arrival_ms: f.arrived - k0 - (f.header.stats.frame_s + f.header.stats.encode_s) * 1000, page_ms: f.t - f.arrived });
       await sleep(300);
     }
     const excess = atViews.map((x) => x.latency_ms - x.bench_frame_ms);
@@ -118,6 +120,9 @@ await L.main(async () => {
         latency_ms_median: med(atViews.map((x) => x.latency_ms)), bench_frame_ms_median: med(atViews.map((x) => x.bench_frame_ms)),
         excess_ms_median: med(excess), excess_ms_max: Math.max(...excess),
         lossless_excess_ms_median: med(atViews.map((x) => x.lossless_ms - x.bench_frame_ms)),
+        engine_frame_minus_bench_ms_median: med(atViews.map((x) => x.frame_ms - x.bench_frame_ms)),
+        jpeg_encode_ms_median: med(atViews.map((x) => x.jpeg_encode_ms)),
+        to_arrival_ms_median: med(atViews.map((x) => x.to_arrival_ms)), page_ms_median: med(atViews.map((x) => x.page_ms)),
         views: atViews.map((x) => Object.fromEntries(Object.entries(x).map(([k, v]) => [k, Math.round(v * 10) / 10]))),
       },
     };

@@ -2,17 +2,23 @@
 // runs the HTTP/WebSocket server and the Hub (src/serve). Each frame's command (kind, whole state,
 // size) goes from rank 0 to every rank, and every rank renders and composites it as render does
 // (src/app/Frame.h). MPI is called from the main thread only; the server thread never calls it.
+#include <pthread.h>
+#include <sched.h>
 #include <tbb/info.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "app/Options.h"
 #include "app/RankThreads.h"
@@ -241,11 +247,82 @@ bool isLoopback(const std::string& bind) {
   return bind.rfind("127.", 0) == 0 || bind == "::1";
 }
 
+// Rank 0's lossless stills: each still's PNG is made on a thread of its own at the lowest
+// scheduling priority (SCHED_IDLE) and handed to the hub when done. So it never delays the
+// next frame (the frame loop goes on after the JPEG preview), nor, where the page runs on the
+// engine's cores, the page's decoding of that preview: on the 2-core developer machine the PNG
+// on both cores right after the preview added 5-10 ms to the preview's decode (docs/perf.md).
+// One thread, not the rank's: oneTBB's workers keep their priority, and an unprivileged thread
+// cannot return from SCHED_IDLE. One slot: a still posted while another waits replaces it (the
+// hub answers /still.png waiters of older versions with the newer still).
+class LosslessStills {
+ public:
+  explicit LosslessStills(Hub& hub) : hub_(hub), thread_([this] { loop(); }) {}
+  ~LosslessStills() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  // rgb: the still's 8-bit picture; preview: its JPEG's result (size, stats).
+  void post(const HubJob& job, FrameResult preview, std::vector<unsigned char> rgb) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_ = Pending{job, std::move(preview), std::move(rgb)};
+      has_ = true;
+    }
+    wake_.notify_one();
+  }
+
+ private:
+  struct Pending {
+    HubJob job;
+    FrameResult result;
+    std::vector<unsigned char> rgb;
+  };
+  void loop() {
+    sched_param idle{};
+    pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);  // if refused: normal priority
+    tbb::task_arena alone(1);  // the PNG's strips on this thread only, not on oneTBB's workers
+    for (;;) {
+      Pending p;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return quit_ || has_; });
+        if (quit_) return;
+        p = std::move(pending_);
+        has_ = false;
+      }
+      const auto t = Clock::now();
+      try {
+        FrameResult& res = p.result;
+        res.format = "png", res.parts.clear();
+        res.bytes = std::make_shared<const std::vector<unsigned char>>(
+            alone.execute([&] { return pngBytes(p.rgb, res.width, res.height); }));
+        res.stats["encode_s"] = secondsSince(t);
+        res.stats["bytes"] = res.bytes->size();
+        hub_.frameDone(p.job, res);
+      } catch (const Error& e) {
+        hub_.failed(p.job, e.what());
+      }
+    }
+  }
+  Hub& hub_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool quit_ = false, has_ = false;
+  Pending pending_;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
 // Rank 0's side of one frame after the render: encode, time, hand to the hub.
 struct Delivery {
   JpegEncoder jpeg;
   ResolutionScale scale;
-  explicit Delivery(double targetMs) : scale(targetMs / 1000) {}
+  LosslessStills lossless;
+  Delivery(double targetMs, Hub& hub) : scale(targetMs / 1000), lossless(hub) {}
 
   // cycleStart: when rank 0 took the job from the hub.
   void deliver(ServeRank& r, Hub& hub, const HubJob& job, const FrameState& f, double rss,
@@ -262,23 +339,18 @@ struct Delivery {
     r.threads.run([&] { rgb = finalRgb(fr.image, bg); });  // the rank's threads
     // Interactive frames at quality 80; a still first as JPEG at 95, which the page decodes in a
     // fraction of the PNG's time, then losslessly as PNG (what /still.png serves and `render`
-    // writes), which replaces it on screen.
-    res.bytes = std::make_shared<const std::vector<unsigned char>>(
-        jpeg.encode(rgb, res.width, res.height, still ? 95 : 80));
-    double encode = secondsSince(t);
-    res.stats = stats(r, fr, still, rss, encode, res.bytes->size());
+    // writes), which replaces it on screen. A JPEG of 448 rows or more goes in parts of at least
+    // 224 rows (at most 8), encoded on the rank's threads and decoded by the page at once.
+    r.threads.run([&] {
+      res.bytes = std::make_shared<const std::vector<unsigned char>>(
+          jpeg.encode(rgb, res.width, res.height, still ? 95 : 80,
+                      std::clamp(res.height / 224, 1, 8), &res.parts));
+    });
+    res.stats = stats(r, fr, still, rss, secondsSince(t), res.bytes->size());
     hub.frameDone(job, res);
     if (still) {
-      const auto tp = Clock::now();
-      res.format = "png";
-      r.threads.run([&] {  // the PNG's strips deflate in parallel
-        res.bytes = std::make_shared<const std::vector<unsigned char>>(
-            pngBytes(rgb, res.width, res.height));
-      });
-      encode = secondsSince(tp);
-      res.stats = stats(r, fr, still, rss, encode, res.bytes->size());
-      hub.frameDone(job, res);
       scale.afterStill(secondsSince(cycleStart));
+      lossless.post(job, std::move(res), std::move(rgb));
     } else {
       scale.afterFrame(secondsSince(cycleStart));
     }
@@ -387,7 +459,7 @@ int runServe(Options& o, Communicator& comm) {
     cfg.bind = o.bind, cfg.port = o.port, cfg.viewerFolder = viewer, cfg.token = makeToken();
     server = std::make_unique<Server>(cfg, hub->handlers());
     hub->attach(server.get());
-    delivery = std::make_unique<Delivery>(o.targetMs);
+    delivery = std::make_unique<Delivery>(o.targetMs, *hub);
     if (!isLoopback(o.bind))
       std::cerr << "brickray: warning: --bind " << o.bind
                 << " serves to other machines: anyone who reaches this port with the token gets "
@@ -412,6 +484,7 @@ int runServe(Options& o, Communicator& comm) {
     }
   }
   if (root) {
+    delivery.reset();  // the lossless thread hands to the hub, which sends through the server
     server->stop();
     hub->dropWaiters();
   }

@@ -258,16 +258,25 @@ HubJob Hub::next(const std::atomic<bool>& stop) {
   }
 }
 
-void Hub::frameDone(const HubJob& job, const FrameResult& r) {
+bool Hub::frameDone(const HubJob& job, const FrameResult& r) {
   const bool lossless = r.format == "png";
   Json meta{{"type", "frame"},    {"seq", 0},         {"width", r.width},
             {"height", r.height}, {"still", r.still}, {"lossless", lossless},
             {"format", r.format}, {"stats", r.stats}};
+  if (r.parts.size() > 1) {
+    Json parts = Json::array();
+    for (const JpegPart& p : r.parts) parts.push_back({{"rows", p.rows}, {"bytes", p.bytes}});
+    meta["parts"] = std::move(parts);
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   FrameMessage f{{}, r.bytes};
-  for (const auto& [client, _] : seqs_) {
-    auto it = job.seqs.find(client);
-    f.headers.push_back({client, frameHeader(meta, it == job.seqs.end() ? 0 : it->second)});
+  const bool toClients = job.version >= sentVersion_;
+  if (toClients) {
+    sentVersion_ = job.version;
+    for (const auto& [client, _] : seqs_) {
+      auto it = job.seqs.find(client);
+      f.headers.push_back({client, frameHeader(meta, it == job.seqs.end() ? 0 : it->second)});
+    }
   }
   std::vector<HttpReply> replies;
   if (r.still && lossless) {  // a still's JPEG preview goes to the clients only
@@ -284,11 +293,12 @@ void Hub::frameDone(const HubJob& job, const FrameResult& r) {
       }
   }
   lock.unlock();
-  if (server_) server_->sendFrame(std::move(f));
+  if (server_ && toClients) server_->sendFrame(std::move(f));
   if (!replies.empty()) {
     auto png = shared(std::string(r.bytes->begin(), r.bytes->end()));
     for (auto& reply : replies) reply({200, "image/png", png});
   }
+  return toClients;
 }
 
 void Hub::histogramDone(const HubJob& job, const Json& histogram) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "deliver/JpegEncoder.h"
 #include "serve/Limits.h"
 #include "serve/Protocol.h"
 #include "serve/Server.h"
@@ -33,6 +34,7 @@ struct FrameResult {
   bool still = false;
   std::string format;  // "jpeg" | "png" (lossless: the still that /still.png serves)
   std::shared_ptr<const std::vector<unsigned char>> bytes;
+  std::vector<JpegPart> parts;  // a JPEG in parts (several JPEGs of consecutive rows); else empty
   Json stats;
 };
 
@@ -47,7 +49,10 @@ class Hub {
   // Rank 0's frame loop. next() blocks until there is something to do, or returns Quit once
   // `stop` is set (checked every 50 ms: a signal handler cannot notify a condition variable).
   HubJob next(const std::atomic<bool>& stop);
-  void frameDone(const HubJob& job, const FrameResult& r);
+  // A frame for the clients; a still's lossless PNG also for /still.png. The PNG may come after
+  // later frames (it is made apart, docs/serve.md): then it goes to no client, whose screen
+  // holds a newer picture, and only answers /still.png. Returns whether the clients were sent it.
+  bool frameDone(const HubJob& job, const FrameResult& r);
   void histogramDone(const HubJob& job, const Json& histogram);
   void failed(const HubJob& job, const std::string& message);
   // After a time step or variable was read: the new info for every client.
@@ -82,6 +87,7 @@ class Hub {
   ServeLimits limits_;
   std::chrono::milliseconds stillAfter_;
   uint64_t version_ = 1, framed_ = 0, stilled_ = 0;
+  uint64_t sentVersion_ = 0;  // the newest version of a frame sent to the clients
   std::chrono::steady_clock::time_point lastInput_{};
   bool interactive_ = false;
   // A still was asked for (a client joined, or `still`, or /still.png) and none of the current

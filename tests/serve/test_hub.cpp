@@ -37,13 +37,13 @@ struct HubTest : ::testing::Test {
     r.bytes = std::make_shared<const std::vector<unsigned char>>(3, 1);
     hub.frameDone(j, r);
   }
-  void lossless(const HubJob& j) {
-    if (j.kind != HubJob::Kind::Still) return;
+  bool lossless(const HubJob& j) {
+    if (j.kind != HubJob::Kind::Still) return false;
     FrameResult r;
     r.still = true;
     r.format = "png";
     r.bytes = std::make_shared<const std::vector<unsigned char>>(3, 2);
-    hub.frameDone(j, r);
+    return hub.frameDone(j, r);
   }
   Hub hub;
   ServerHandlers h;
@@ -122,6 +122,30 @@ TEST_F(HubTest, StillRequestsAreAnsweredFromTheCacheOrTheNextStill) {
   EXPECT_EQ(statuses.size(), 2u);
   h.api("histogram.json", "bins=0", [&](HttpAnswer a) { statuses.push_back(a.status); });
   EXPECT_EQ(statuses.back(), 400);
+}
+
+// The PNG is made apart from the frame loop (src/app/Serve.cpp), so it may come after frames of
+// a newer state: those clients must keep the newer picture, and /still.png still gets the PNG.
+TEST_F(HubTest, ALosslessStillOlderThanTheScreenGoesOnlyToStillPng) {
+  done(next());
+  h.opened(1);
+  send(1, R"({"type":"state","state":{"view":{"imageZoom":2}},"interactive":false,"seq":1})");
+  const HubJob still = next();
+  ASSERT_EQ(still.kind, HubJob::Kind::Still);
+  preview(still);
+  std::vector<int> statuses;
+  h.api("still.png", "", [&](HttpAnswer a) { statuses.push_back(a.status); });
+  EXPECT_TRUE(statuses.empty());
+  send(1, R"({"type":"state","state":{"view":{"imageZoom":3}},"interactive":true,"seq":2})");
+  const HubJob frame = next();
+  ASSERT_EQ(frame.kind, HubJob::Kind::Frame);
+  preview(frame);                              // a frame of the newer state is on the screens
+  EXPECT_FALSE(lossless(still));               // so the older PNG goes to no client
+  EXPECT_EQ(statuses, std::vector<int>{200});  // but answers the request made for its state
+  const HubJob next2 = next();                 // input has stopped: the still of the newer state
+  ASSERT_EQ(next2.kind, HubJob::Kind::Still);
+  preview(next2);
+  EXPECT_TRUE(lossless(next2));  // the current state's PNG goes to the clients
 }
 
 }  // namespace

@@ -33,7 +33,8 @@ const api = (window.brickray = {
   transferJson: () => transferJson(),
   change: (partial, interactive = false) => change(partial, interactive),
   // For benchmarks: start the counts afresh; with frameLog an array, every shown frame's
-  // {t, header} is appended to it (t: performance.now() when drawn).
+  // {t, arrived, decoded, header} is appended to it (performance.now() when drawn, when its
+  // message arrived, when its image was decoded).
   resetStats: () => { stats = new FrameStats({ keep: 2000 }); api.stats = stats.snapshot(performance.now()); },
   frameLog: null,
   lastHistogram: null,
@@ -109,37 +110,67 @@ const conn = new Connection(token, {
     }
   },
   frame(header, bytes) {
-    const n = ++arrived;
+    const n = ++arrived, arrivedAt = performance.now();
     decoding += 1;
-    decodeImage(header.format === 'png' ? 'image/png' : 'image/jpeg', bytes).then((bmp) => {
+    decodeFrame(header, bytes).then((parts) => {
       decoding -= 1;
-      if (n < drawnFrame) { bmp.close(); return; }  // a later frame is already on screen
+      const decodedAt = performance.now();
+      if (n < drawnFrame) { parts.forEach((p) => p.image.close()); return; }  // a later frame is already on screen
       drawnFrame = n;
       const W = header.still ? header.width : state?.size?.[0] ?? header.width;
       const H = header.still ? header.height : state?.size?.[1] ?? header.height;
       if (canvas.width !== W || canvas.height !== H) { canvas.width = W; canvas.height = H; }
       ctx.imageSmoothingEnabled = true;
-      ctx.drawImage(bmp, 0, 0, W, H);
-      bmp.close();
+      drawParts(ctx, parts, header.width, header.height, W, H);
       lastHeader = header;
       bytesIn += header.stats?.bytes ?? 0;
       const t = performance.now();
       stats.frameShown(header.seq ?? 0, t);
-      api.frameLog?.push({ t, header });
+      api.frameLog?.push({ t, arrived: arrivedAt, decoded: decodedAt, header });
       showStats();
     }).catch(() => { decoding -= 1; });
   },
 });
 
-// An encoded frame as something drawImage takes (and that has close()): WebCodecs' ImageDecoder
-// decodes the bytes where they are; createImageBitmap needs a Blob, which Chromium hands to its
-// browser process and back (measured: a 1024x933 PNG decoded in 28-47 ms against 32-64 ms).
+// An encoded frame as [{image, y, rows}]: one image, or, when the header lists `parts` (JPEGs of
+// consecutive rows, docs/serve.md), each part decoded at the same time (the browser's decoding
+// threads: a 1024x933 JPEG in 4 parts 5 ms against 13 ms whole, measured in headless Chromium).
+// JPEGs through createImageBitmap (decoded to RGB off the main thread; WebCodecs' ImageDecoder
+// gives a YUV frame that drawImage converts on the main thread: 24 ms against 13 ms), PNGs
+// through ImageDecoder where there is one (no Blob round trip through Chromium's browser
+// process: a 1024x933 PNG in 28-47 ms against 32-64 ms).
+function decodeFrame(header, bytes) {
+  const type = header.format === 'png' ? 'image/png' : 'image/jpeg';
+  const parts = header.parts?.length > 1 ? header.parts : [{ rows: header.height, bytes: bytes.length }];
+  let at = 0, y = 0;
+  return Promise.all(parts.map(async (p) => {
+    const data = bytes.subarray(at, at + p.bytes), top = y;
+    at += p.bytes, y += p.rows;
+    return { image: await decodeImage(type, data), y: top, rows: p.rows };
+  }));
+}
 async function decodeImage(type, bytes) {
-  if (window.ImageDecoder) {
+  if (type === 'image/png' && window.ImageDecoder) {
     const d = new ImageDecoder({ data: bytes, type });
     try { return (await d.decode()).image; } finally { d.close(); }
   }
   return createImageBitmap(new Blob([bytes], { type }));
+}
+// Draws the decoded parts of a w x h frame to fill W x H. Parts scaled one by one would smooth
+// each up to its own edge (a seam at every joint): a scaled frame in parts is put together at
+// its own size first.
+let joined = null;
+function drawParts(c, parts, w, h, W, H) {
+  if (parts.length > 1 && (w !== W || h !== H)) {
+    if (!joined || joined.width !== w || joined.height !== h) joined = new OffscreenCanvas(w, h);
+    drawParts(joined.getContext('2d'), parts, w, h, w, h);
+    c.drawImage(joined, 0, 0, W, H);
+    return;
+  }
+  for (const p of parts) {
+    c.drawImage(p.image, 0, p.y * H / h, W, p.rows * H / h);
+    p.image.close();
+  }
 }
 
 // ---- size: the picture fills the window ----
