@@ -266,11 +266,15 @@ class LosslessStills {
     wake_.notify_one();
     thread_.join();
   }
-  // rgb: the still's 8-bit picture; preview: its JPEG's result (size, stats).
-  void post(const HubJob& job, FrameResult preview, std::vector<unsigned char> rgb) {
+  // rgb: the still's 8-bit picture, taken by swapping: rgb gets back a buffer the thread is
+  // done with, so that the frame loop converts into memory already faulted in (a fresh 2.8 MB
+  // buffer cost 6-17 ms a frame on rank 0 under mpirun -np 2). preview: the JPEG's result.
+  void post(const HubJob& job, FrameResult preview, std::vector<unsigned char>& rgb) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      pending_ = Pending{job, std::move(preview), std::move(rgb)};
+      pending_.job = job, pending_.result = std::move(preview);
+      pending_.rgb.swap(rgb);  // rgb: the replaced still's buffer, if one waited
+      if (rgb.capacity() < spare_.capacity()) rgb.swap(spare_);
       has_ = true;
     }
     wake_.notify_one();
@@ -307,6 +311,8 @@ class LosslessStills {
       } catch (const Error& e) {
         hub_.failed(p.job, e.what());
       }
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (spare_.capacity() < p.rgb.capacity()) spare_.swap(p.rgb);
     }
   }
   Hub& hub_;
@@ -314,7 +320,8 @@ class LosslessStills {
   std::condition_variable wake_;
   bool quit_ = false, has_ = false;
   Pending pending_;
-  std::thread thread_;  // last: starts once the members above exist
+  std::vector<unsigned char> spare_;  // a picture buffer done with, for the frame loop
+  std::thread thread_;                // last: starts once the members above exist
 };
 
 // Rank 0's side of one frame after the render: encode, time, hand to the hub.
@@ -322,6 +329,7 @@ struct Delivery {
   JpegEncoder jpeg;
   ResolutionScale scale;
   LosslessStills lossless;
+  std::vector<unsigned char> rgb_;  // every frame's 8-bit picture, in one buffer
   Delivery(double targetMs, Hub& hub) : scale(targetMs / 1000), lossless(hub) {}
 
   // cycleStart: when rank 0 took the job from the hub.
@@ -335,8 +343,8 @@ struct Delivery {
     FrameResult res;
     res.width = fr.image.width, res.height = fr.image.height, res.still = still;
     res.format = "jpeg";
-    std::vector<unsigned char> rgb;
-    r.threads.run([&] { rgb = finalRgb(fr.image, bg); });  // the rank's threads
+    std::vector<unsigned char>& rgb = rgb_;
+    r.threads.run([&] { finalRgb(fr.image, bg, rgb); });  // the rank's threads, its buffer
     // Interactive frames at quality 80; a still first as JPEG at 95, which the page decodes in a
     // fraction of the PNG's time, then losslessly as PNG (what /still.png serves and `render`
     // writes), which replaces it on screen. A JPEG of 448 rows or more goes in parts of at least
@@ -350,7 +358,7 @@ struct Delivery {
     hub.frameDone(job, res);
     if (still) {
       scale.afterStill(secondsSince(cycleStart));
-      lossless.post(job, std::move(res), std::move(rgb));
+      lossless.post(job, std::move(res), rgb);
     } else {
       scale.afterFrame(secondsSince(cycleStart));
     }

@@ -52,11 +52,20 @@ void broadcastCommand(Communicator& comm, std::string& bytes, const std::atomic<
     MPI_Comm mc = *static_cast<const MPI_Comm*>(c);
     unsigned long long n = bytes.size();
     MPI_Request req;
+    // Rank 0 has the command and only waits for its sends (a blocking wait, which polls: with
+    // sleeps between tests it lost 1-6 ms a frame); the others wait politely, idle for as long
+    // as nobody uses the viewer.
+    auto wait = [&] {
+      if (comm.rank() == 0)
+        MPI_Wait(&req, MPI_STATUS_IGNORE);
+      else
+        waitPolitely(req, comm.rank(), stop, patience);
+    };
     MPI_Ibcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, mc, &req);
-    waitPolitely(req, comm.rank(), stop, patience);
+    wait();
     bytes.resize(size_t(n));
     MPI_Ibcast(bytes.data(), int(n), MPI_CHAR, 0, mc, &req);
-    waitPolitely(req, comm.rank(), stop, patience);
+    wait();
     return;
   }
 #endif

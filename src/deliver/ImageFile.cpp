@@ -248,18 +248,28 @@ bool encodeJpeg(FILE* f, const unsigned char* rgb, int w, int h, JpegError& err)
 
 // ------------------------------------------------------------------ 8-bit levels
 
-unsigned char to8(float v) {
+// Rounds half away from zero as std::lround(v * 255.0f) does, without its library call (which
+// kept the loop below from being vectorised: 6-17 ms for a 1024x933 frame on one thread): for
+// 0 <= x < 255, x + 0.5 in double is exact, so truncating it is lround's result.
+inline unsigned char to8(float v) {
   if (!(v > 0)) return 0;  // also NaN
   if (v >= 1) return 255;
-  return static_cast<unsigned char>(std::lround(v * 255.0f));
+  return static_cast<unsigned char>(static_cast<int>(double(v * 255.0f) + 0.5));
 }
 
 }  // namespace
 
 std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>& background) {
+  std::vector<unsigned char> rgb;
+  finalRgb(img, background, rgb);
+  return rgb;
+}
+
+void finalRgb(const Image& img, const std::array<float, 3>& background,
+              std::vector<unsigned char>& rgb) {
   // The background is applied here and nowhere else: partial and composited images stay
   // premultiplied and transparent where nothing was hit.
-  std::vector<unsigned char> rgb(size_t(img.width) * size_t(img.height) * 3);
+  rgb.resize(size_t(img.width) * size_t(img.height) * 3);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, size_t(img.width) * size_t(img.height), 1 << 16),
                     [&](const tbb::blocked_range<size_t>& r) {
                       for (size_t p = r.begin(); p != r.end(); ++p) {
@@ -269,7 +279,6 @@ std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>
                           rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
                       }
                     });
-  return rgb;
 }
 
 std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int width, int height) {

@@ -21,6 +21,10 @@ void writeImage(const Image& img, const std::array<float, 3>& background, const 
 // The final image's 8-bit opaque RGB, row 0 on top: the background applied once (out = C + (1 -
 // A) * bg) and rounded, exactly as writeImage writes it.
 std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>& background);
+// The same into `rgb`, whose memory is reused when it is large enough (brickray serve converts
+// every frame into one buffer: a fresh 2.8 MB buffer a frame is 700 pages to fault in).
+void finalRgb(const Image& img, const std::array<float, 3>& background,
+              std::vector<unsigned char>& rgb);
 // That RGB as a PNG file's bytes in memory (brickray serve's stills). OutputError on failure.
 std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int width, int height);
 

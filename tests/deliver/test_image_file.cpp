@@ -152,6 +152,31 @@ TEST(ImageFile, RoundsAndClamps) {
   EXPECT_EQ(png8(back, 1, 0, 2), 255);
 }
 
+// The 8-bit levels round half away from zero, as std::lround(v * 255) does, at every level's
+// edges: the values around each (k + 1/2) / 255 a few float steps either side, into a buffer
+// that already holds a larger picture (serve reuses one).
+TEST(ImageFile, FinalRgbRoundsAsLroundAtEveryHalfLevel) {
+  std::vector<float> values;
+  for (int k = 0; k < 256; ++k) {
+    float v = (float(k) + 0.5f) / 255.0f;
+    for (int i = 0; i < 4; ++i) v = std::nextafter(v, 0.0f);
+    for (int i = 0; i < 9; ++i, v = std::nextafter(v, 2.0f)) values.push_back(v);
+    values.push_back(float(k) / 255.0f);
+  }
+  Image img(int(values.size()), 1);
+  for (size_t i = 0; i < values.size(); ++i) set(img, int(i), 0, values[i], values[i], 0, 1);
+  std::vector<unsigned char> rgb(values.size() * 3 + 999, 7);
+  finalRgb(img, {0, 0, 0}, rgb);
+  ASSERT_EQ(rgb.size(), values.size() * 3);
+  size_t wrong = 0;
+  for (size_t i = 0; i < values.size(); ++i) {
+    const long want = values[i] >= 1 ? 255 : std::lround(values[i] * 255.0f);
+    wrong += rgb[i * 3] != want || rgb[i * 3 + 1] != want || rgb[i * 3 + 2] != 0;
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_EQ(rgb, finalRgb(img, {0, 0, 0}));
+}
+
 struct JpegErr {
   jpeg_error_mgr mgr;
   std::jmp_buf jump;
