@@ -16,6 +16,20 @@ const br = resolve(brArg), seconds = Number(secArg), ranksList = pArgs.length ? 
 const [W, H] = size.split('x').map(Number);
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const med = (a) => { const s = [...a].sort((x, y) => x - y); return s.length ? s[Math.floor((s.length - 1) / 2)] : NaN; };
+// A fresh frame log, and a promise in the page that resolves when a lossless still is drawn:
+// the wait costs the page nothing (polling it from here every few ms had the page's main thread
+// and the DevTools connection busy on the same 2 cores while the still was decoded).
+const STILL_WAIT = () => {
+  const log = (window.brickray.frameLog = []);
+  window.stillDrawn = new Promise((resolve) => {
+    log.push = function (x) {
+      Array.prototype.push.call(this, x);
+      if (x.header.still && x.header.lossless) resolve();
+      return this.length;
+    };
+  });
+};
+const waitLossless = (page) => page.evaluate(() => Promise.race([window.stillDrawn, new Promise((_, no) => setTimeout(() => no(new Error('no lossless still in 120 s')), 120000))]));
 const pct = (a, q) => { const s = [...a].sort((x, y) => x - y); return s[Math.min(s.length - 1, Math.ceil(q * s.length) - 1)]; };
 const results = [];
 // src/core/Camera.cpp's rotate: v about the unit axis e_axis by deg degrees (Rodrigues).
@@ -72,10 +86,10 @@ await L.main(async () => {
     // full-size still is drawn, five times.
     const stillMs = [], losslessMs = [];
     for (let i = 0; i < 5; ++i) {
-      await page.evaluate(() => { window.brickray.frameLog = []; });
+      await page.evaluate(STILL_WAIT);
       const k0 = await page.evaluate(() => performance.now());
       await page.keyboard.press('ArrowRight');
-      await page.waitForFunction(() => window.brickray.frameLog.some((f) => f.header.still && f.header.lossless), { timeout: 120000, polling: 5 });
+      await waitLossless(page);
       stillMs.push(await page.evaluate((k) => window.brickray.frameLog.find((f) => f.header.still).t - k, k0));
       losslessMs.push(await page.evaluate((k) => window.brickray.frameLog.find((f) => f.header.still && f.header.lossless).t - k, k0));
       await sleep(300);
@@ -90,9 +104,9 @@ await L.main(async () => {
       const nx = Math.floor(bench.frame_s.length / 2), ny = bench.frame_s.length - nx;
       const [axis, deg] = i < nx ? [0, 360 * (i + 1) / nx] : [1, 360 * (i - nx + 1) / ny];
       const view = { ...view0, viewNormal: rotateAbout(view0.viewNormal, axis, deg), viewUp: rotateAbout(view0.viewUp, axis, deg) };
-      await page.evaluate(() => { window.brickray.frameLog = []; });
+      await page.evaluate(STILL_WAIT);
       const k0 = await page.evaluate((v) => { const t = performance.now(); window.brickray.change({ view: v }, false); return t; }, view);
-      await page.waitForFunction(() => window.brickray.frameLog.some((f) => f.header.still && f.header.lossless), { timeout: 120000, polling: 5 });
+      await waitLossless(page);
       const [f, g] = await page.evaluate(() => [window.brickray.frameLog.find((x) => x.header.still), window.brickray.frameLog.find((x) => x.header.still && x.header.lossless)]);
       atViews.push({ view: i, latency_ms: f.t - k0, lossless_ms: g.t - k0, bench_frame_ms: bench.frame_s[i] * 1000, frame_ms: f.header.stats.frame_s * 1000,
                      jpeg_encode_ms: f.header.stats.encode_s * 1000, png_encode_ms: g.header.stats.encode_s * 1000,

@@ -269,10 +269,11 @@ class LosslessStills {
   // rgb: the still's 8-bit picture, taken by swapping: rgb gets back a buffer the thread is
   // done with, so that the frame loop converts into memory already faulted in (a fresh 2.8 MB
   // buffer cost 6-17 ms a frame on rank 0 under mpirun -np 2). preview: the JPEG's result.
-  void post(const HubJob& job, FrameResult preview, std::vector<unsigned char>& rgb) {
+  void post(const HubJob& job, FrameResult preview, uint64_t previewId,
+            std::vector<unsigned char>& rgb) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      pending_.job = job, pending_.result = std::move(preview);
+      pending_.job = job, pending_.result = std::move(preview), pending_.previewId = previewId;
       pending_.rgb.swap(rgb);  // rgb: the replaced still's buffer, if one waited
       if (rgb.capacity() < spare_.capacity()) rgb.swap(spare_);
       has_ = true;
@@ -284,6 +285,7 @@ class LosslessStills {
   struct Pending {
     HubJob job;
     FrameResult result;
+    uint64_t previewId = 0;
     std::vector<unsigned char> rgb;
   };
   void loop() {
@@ -299,6 +301,9 @@ class LosslessStills {
         p = std::move(pending_);
         has_ = false;
       }
+      // Until the pages have drawn the preview (at most 250 ms): a page on these cores decoded
+      // it 4-6 ms slower with the PNG running, even at idle priority.
+      if (p.previewId) hub_.awaitDrawn(p.previewId, std::chrono::milliseconds(250));
       const auto t = Clock::now();
       try {
         FrameResult& res = p.result;
@@ -356,10 +361,10 @@ struct Delivery {
                       std::clamp(res.height / 224, 1, 8), &res.parts));
     });
     res.stats = stats(r, fr, still, rss, secondsSince(t), res.bytes->size());
-    hub.frameDone(job, res);
+    const uint64_t id = hub.frameDone(job, res);
     if (still) {
       scale.afterStill(secondsSince(cycleStart));
-      lossless.post(job, std::move(res), rgb);
+      lossless.post(job, std::move(res), id, rgb);
     } else {
       scale.afterFrame(secondsSince(cycleStart));
     }

@@ -109,6 +109,7 @@ void Hub::onOpened(int client) {
 void Hub::onClosed(int client) {
   std::lock_guard<std::mutex> lock(mutex_);
   seqs_.erase(client);
+  if (undrawn_.erase(client)) drawnWake_.notify_all();
 }
 
 void Hub::changeState(std::unique_lock<std::mutex>& lock, Json merged, int client, int64_t seq,
@@ -164,6 +165,10 @@ void Hub::onMessage(int client, const std::string& text) {
       return lock.unlock(), sendError(client, binsRefusal(limits_.maxBins));
     lock.unlock();
     histogramRequest(client, int(bins.get<int64_t>()), nullptr);
+  } else if (type == "drawn") {
+    if (!m.contains("id") || !m["id"].is_number_unsigned())
+      return lock.unlock(), sendError(client, "The drawn message's \"id\" is not a frame id.");
+    if (m["id"].get<uint64_t>() == previewId_ && undrawn_.erase(client)) drawnWake_.notify_all();
   } else if (type == "still") {
     if (stillCurrentOrAsk()) {
       const FrameMessage f{{{client, frameHeader(cachedMeta_, seqs_[client])}}, cachedStill_};
@@ -174,7 +179,7 @@ void Hub::onMessage(int client, const std::string& text) {
     lock.unlock();
     std::string m = "The message type \"";
     m += type;
-    m += "\" is not known (known: state, resetView, histogram, still).";
+    m += "\" is not known (known: state, resetView, histogram, still, drawn).";
     sendError(client, m);
   }
 }
@@ -258,7 +263,7 @@ HubJob Hub::next(const std::atomic<bool>& stop) {
   }
 }
 
-bool Hub::frameDone(const HubJob& job, const FrameResult& r) {
+uint64_t Hub::frameDone(const HubJob& job, const FrameResult& r) {
   const bool lossless = r.format == "png";
   Json meta{{"type", "frame"},    {"seq", 0},         {"width", r.width},
             {"height", r.height}, {"still", r.still}, {"lossless", lossless},
@@ -271,8 +276,17 @@ bool Hub::frameDone(const HubJob& job, const FrameResult& r) {
   std::unique_lock<std::mutex> lock(mutex_);
   FrameMessage f{{}, r.bytes};
   const bool toClients = job.version >= sentVersion_;
+  uint64_t id = 0;
   if (toClients) {
     sentVersion_ = job.version;
+    id = ++frameId_;
+    meta["id"] = id;
+    if (r.still && !lossless) {
+      previewId_ = id;
+      undrawn_.clear();
+      for (const auto& [client, _] : seqs_) undrawn_.insert(client);
+      drawnWake_.notify_all();
+    }
     for (const auto& [client, _] : seqs_) {
       auto it = job.seqs.find(client);
       f.headers.push_back({client, frameHeader(meta, it == job.seqs.end() ? 0 : it->second)});
@@ -298,7 +312,12 @@ bool Hub::frameDone(const HubJob& job, const FrameResult& r) {
     auto png = shared(std::string(r.bytes->begin(), r.bytes->end()));
     for (auto& reply : replies) reply({200, "image/png", png});
   }
-  return toClients;
+  return id;
+}
+
+void Hub::awaitDrawn(uint64_t id, std::chrono::milliseconds most) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  drawnWake_.wait_for(lock, most, [&] { return previewId_ != id || undrawn_.empty(); });
 }
 
 void Hub::histogramDone(const HubJob& job, const Json& histogram) {

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -51,8 +52,13 @@ class Hub {
   HubJob next(const std::atomic<bool>& stop);
   // A frame for the clients; a still's lossless PNG also for /still.png. The PNG may come after
   // later frames (it is made apart, docs/serve.md): then it goes to no client, whose screen
-  // holds a newer picture, and only answers /still.png. Returns whether the clients were sent it.
-  bool frameDone(const HubJob& job, const FrameResult& r);
+  // holds a newer picture, and only answers /still.png. Returns the id the clients were sent it
+  // under (its header's `id`), 0 if it went to none.
+  uint64_t frameDone(const HubJob& job, const FrameResult& r);
+  // Returns once every client that was sent the still preview `id` has drawn it (its `drawn`
+  // message) or gone, once a newer still preview went out, or after `most`: the lossless PNG
+  // waits so that it does not take the cores of a page decoding the preview on the same machine.
+  void awaitDrawn(uint64_t id, std::chrono::milliseconds most);
   void histogramDone(const HubJob& job, const Json& histogram);
   void failed(const HubJob& job, const std::string& message);
   // After a time step or variable was read: the new info for every client.
@@ -88,6 +94,11 @@ class Hub {
   std::chrono::milliseconds stillAfter_;
   uint64_t version_ = 1, framed_ = 0, stilled_ = 0;
   uint64_t sentVersion_ = 0;  // the newest version of a frame sent to the clients
+  uint64_t frameId_ = 0;      // the last frame id sent
+  // The last still preview sent, and the clients that have not said they drew it.
+  uint64_t previewId_ = 0;
+  std::set<int> undrawn_;
+  std::condition_variable drawnWake_;
   std::chrono::steady_clock::time_point lastInput_{};
   bool interactive_ = false;
   // A still was asked for (a client joined, or `still`, or /still.png) and none of the current

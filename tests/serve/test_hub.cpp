@@ -30,12 +30,12 @@ struct HubTest : ::testing::Test {
     preview(j);
     lossless(j);
   }
-  void preview(const HubJob& j) {
+  uint64_t preview(const HubJob& j) {
     FrameResult r;
     r.still = j.kind == HubJob::Kind::Still;
     r.format = "jpeg";
     r.bytes = std::make_shared<const std::vector<unsigned char>>(3, 1);
-    hub.frameDone(j, r);
+    return hub.frameDone(j, r);
   }
   bool lossless(const HubJob& j) {
     if (j.kind != HubJob::Kind::Still) return false;
@@ -146,6 +146,50 @@ TEST_F(HubTest, ALosslessStillOlderThanTheScreenGoesOnlyToStillPng) {
   ASSERT_EQ(next2.kind, HubJob::Kind::Still);
   preview(next2);
   EXPECT_TRUE(lossless(next2));  // the current state's PNG goes to the clients
+}
+
+// The PNG waits for the pages that were sent the preview to draw it: until each has said so or
+// gone, or a newer preview went out, or the time allowed has passed.
+TEST_F(HubTest, TheLosslessStillWaitsUntilEveryPageDrewThePreview) {
+  done(next());
+  h.opened(1);
+  h.opened(2);
+  send(1, R"({"type":"state","state":{"view":{"imageZoom":2}},"interactive":false,"seq":1})");
+  const HubJob still = next();
+  const uint64_t id = preview(still);
+  ASSERT_NE(id, 0u);
+  auto waited = [&](std::chrono::milliseconds most) {
+    const auto t0 = std::chrono::steady_clock::now();
+    hub.awaitDrawn(id, most);
+    return std::chrono::steady_clock::now() - t0;
+  };
+  EXPECT_GE(waited(60ms), 50ms);                                       // nobody drew it yet
+  send(1, R"({"type":"drawn","id":)" + std::to_string(id + 7) + "}");  // another frame's id
+  send(1, R"({"type":"drawn","id":"x"})");                             // refused
+  send(1, R"({"type":"drawn","id":)" + std::to_string(id) + "}");
+  EXPECT_GE(waited(60ms), 50ms);  // client 2 has not
+  std::thread later([&] {
+    std::this_thread::sleep_for(30ms);
+    h.closed(2);  // gone: nobody left to wait for
+  });
+  EXPECT_LT(waited(10s), 5s);
+  later.join();
+  // A newer preview ends the wait for an older one at once.
+  h.opened(3);
+  send(3, R"({"type":"state","state":{"view":{"imageZoom":3}},"interactive":false,"seq":1})");
+  const HubJob newer = next();
+  const uint64_t id2 = preview(newer);
+  EXPECT_GT(id2, id);
+  EXPECT_LT(waited(10s), 5s);
+  std::thread drawn([&] {
+    std::this_thread::sleep_for(30ms);
+    send(1, R"({"type":"drawn","id":)" + std::to_string(id2) + "}");
+    send(3, R"({"type":"drawn","id":)" + std::to_string(id2) + "}");  // both pages: done
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  hub.awaitDrawn(id2, 10s);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+  drawn.join();
 }
 
 }  // namespace

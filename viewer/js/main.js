@@ -127,6 +127,8 @@ const conn = new Connection(token, {
       const t = performance.now();
       stats.frameShown(header.seq ?? 0, t);
       api.frameLog?.push({ t, arrived: arrivedAt, decoded: decodedAt, header });
+      // The engine makes the lossless PNG once the preview is drawn (docs/serve.md).
+      if (header.still && !header.lossless && header.id) conn.send({ type: 'drawn', id: header.id });
       showStats();
     }).catch(() => { decoding -= 1; });
   },
