@@ -83,7 +83,8 @@ struct Case {
   bool defaults = false;  // skipping and early termination on (else both off)
   bool shade = false;
   int threads = 1;
-  int packets = br::RenderSettings().packets;  // packets in flight (the kernel's default)
+  int packets = br::RenderSettings().packets;    // packets in flight (the kernel's default)
+  int prefetch = br::RenderSettings().prefetch;  // -1: by the brick's size (the default)
 };
 
 void renderBench(benchmark::State& state, Case c) {
@@ -95,6 +96,7 @@ void renderBench(benchmark::State& state, Case c) {
   rs.skipEmpty = c.defaults;
   rs.shade = c.shade;
   rs.packets = c.packets;
+  rs.prefetch = c.prefetch;
   br::Frame f;
   double samples = 0, cpu = 0;
   for (auto _ : state) {
@@ -139,8 +141,17 @@ BENCHMARK_CAPTURE(renderBench, ml256_f32_raw_scalar,
 BENCHMARK_CAPTURE(renderBench, ml256_f32_raw_packets2,
                   Case{kMl256, ScalarType::Float32, SimdMode::Native, false, false, 1, 2})
     ->Unit(benchmark::kMillisecond);
-// A 4 GiB brick (run on its own: --benchmark_filter=ml1024).
+// Software prefetch forced on at 256³ (the default leaves it off below 512 MiB bricks).
+BENCHMARK_CAPTURE(renderBench, ml256_f32_raw_prefetch,
+                  Case{kMl256, ScalarType::Float32, SimdMode::Native, false, false, 1, 1, 1})
+    ->Unit(benchmark::kMillisecond);
+// A 4 GiB brick (run on its own: --benchmark_filter=ml1024): prefetch on by default, and off.
 BENCHMARK_CAPTURE(renderBench, ml1024_f32_raw, Case{"builtin:marschner-lobb:1024"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK_CAPTURE(renderBench, ml1024_f32_raw_noprefetch,
+                  Case{"builtin:marschner-lobb:1024", ScalarType::Float32, SimdMode::Native, false,
+                       false, 1, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
 

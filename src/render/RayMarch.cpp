@@ -6,6 +6,7 @@
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "render/RayMarch.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/cache_control.h>
 #include <hwy/highway.h>
 
 #include <algorithm>
@@ -396,6 +397,36 @@ HWY_INLINE Classified<V> Classify(D d, const MarchParams& p, V x, V y, V z, cons
   return {ch[0], ch[1], ch[2], hn::Sub(hn::Set(d, 1.0f), ch[3])};
 }
 
+// Prefetches the voxel rows of each lane's cell at sample k (its position o + k s): the rows at
+// (y, z), (y + 1, z), (y, z + 1) and (y + 1, z + 1), from each row's first value. A prefetch never
+// faults, so nothing is clamped. In a brick far larger than the caches a step's rows come from
+// memory; asked for MarchParams::prefetch samples ahead they arrive in time (docs/perf.md).
+template <typename T, class D, class V = hn::Vec<D>>
+HWY_INLINE void Prefetch(D d, const MarchParams& p, V k, V ox, V oy, V oz, V sx, V sy, V sz) {
+#if HWY_TARGET != HWY_SCALAR
+  const hn::RebindToSigned<D> di;
+  constexpr size_t N = hn::MaxLanes(d);
+  const auto ix = hn::Sub(hn::ConvertTo(di, hn::MulAdd(k, sx, ox)), hn::Set(di, p.storedLo[0]));
+  const auto iy = hn::Sub(hn::ConvertTo(di, hn::MulAdd(k, sy, oy)), hn::Set(di, p.storedLo[1]));
+  const auto iz = hn::Sub(hn::ConvertTo(di, hn::MulAdd(k, sz, oz)), hn::Set(di, p.storedLo[2]));
+  const auto off = hn::Add(
+      ix, hn::Add(hn::Mul(iy, hn::Set(di, p.strideY)), hn::Mul(iz, hn::Set(di, p.strideZ))));
+  HWY_ALIGN int32_t e[N];
+  hn::Store(off, di, e);
+  const T* v = static_cast<const T*>(p.voxels);
+  const ptrdiff_t sY = p.strideY, sZ = p.strideZ;
+  for (size_t i = 0; i < N; ++i) {
+    const T* a = v + e[i];
+    hwy::Prefetch(a);
+    hwy::Prefetch(a + sY);
+    hwy::Prefetch(a + sZ);
+    hwy::Prefetch(a + sY + sZ);
+  }
+#else
+  (void)d, (void)p, (void)k, (void)ox, (void)oy, (void)oz, (void)sx, (void)sy, (void)sz;
+#endif
+}
+
 // Lattice offset phi in [0, 1) per pixel when jitter is on (a deterministic integer hash).
 inline double PixelPhase(int x, int y) {
   uint32_t h = uint32_t(x) * 0x8da6b343u ^ uint32_t(y) * 0xd8163841u;
@@ -497,7 +528,7 @@ void FinishLane(Packet<N>& P, size_t i, PartialImage& out) {
 // computes the same operations in the same order whatever M, so the image is the same bit for bit.
 // A lane whose interval ends moves to its ray's next interval; a lane whose ray ends takes the
 // tile's next ray at once (refill: +5% over waiting for the packet's others, docs/perf.md).
-template <typename T, bool kShade, size_t M, class D>
+template <typename T, bool kShade, size_t M, bool kPrefetch, class D>
 void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   using V = hn::Vec<D>;
   using Mask = hn::Mask<D>;
@@ -529,6 +560,7 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
   bool more = true;
   for (size_t i = 0; i < L; ++i) more = take(i) && more;
   const V one = hn::Set(d, 1.0f), tEndV = hn::Set(d, tEnd);
+  const V pfAhead = hn::Set(d, float(p.prefetch));
   for (;;) {
     V ox[M], oy[M], oz[M], sx[M], sy[M], sz[M], k[M], kEnd[M], R[M], G[M], B[M], Tr[M];
     V light[M][3];
@@ -553,6 +585,8 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
       for (size_t j = 0; j < M; ++j) {
         const V px = hn::MulAdd(k[j], sx[j], ox[j]), py = hn::MulAdd(k[j], sy[j], oy[j]),
                 pz = hn::MulAdd(k[j], sz[j], oz[j]);
+        if constexpr (kPrefetch)
+          Prefetch<T>(d, p, hn::Add(k[j], pfAhead), ox[j], oy[j], oz[j], sx[j], sy[j], sz[j]);
         const Classified<V> c = Classify<T, kShade>(d, p, px, py, pz, light[j]);
         R[j] = hn::IfThenElse(live[j], hn::MulAdd(Tr[j], c.r, R[j]), R[j]);
         G[j] = hn::IfThenElse(live[j], hn::MulAdd(Tr[j], c.g, G[j]), G[j]);
@@ -601,9 +635,11 @@ void Dispatch(D d, const MarchParams& p, const Rect& tile, PartialImage& out, Ma
     auto run = [&](auto shade) {
       constexpr bool kShade = decltype(shade)::value;
       if (p.packets >= 2)
-        MarchTileT<T, kShade, 2>(d, p, tile, out, st);
+        MarchTileT<T, kShade, 2, false>(d, p, tile, out, st);
+      else if (p.prefetch > 0)
+        MarchTileT<T, kShade, 1, true>(d, p, tile, out, st);
       else
-        MarchTileT<T, kShade, 1>(d, p, tile, out, st);
+        MarchTileT<T, kShade, 1, false>(d, p, tile, out, st);
     };
     if (p.shade)
       run(std::true_type());

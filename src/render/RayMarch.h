@@ -45,7 +45,8 @@ struct MarchParams {
   bool jitter = false;
   bool localLattice = false;
   float ambient = 0.4f, diffuse = 0.75f;
-  int packets = 1;  // packets in flight per loop iteration (1 or 2; the image is the same)
+  int packets = 1;   // packets in flight per loop iteration (1 or 2; the image is the same)
+  int prefetch = 0;  // > 0: each step prefetches the voxel rows this many samples ahead
   bool separateGradients = false;  // testing: the gradient's 7 reconstructions one by one
 };
 

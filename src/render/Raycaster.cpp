@@ -104,6 +104,8 @@ MarchParams marchParams(const Brick& b, const MacrocellGrid* cells, const Volume
   p.ambient = s.ambient, p.diffuse = s.diffuse;
   p.packets = s.packets;
   p.separateGradients = s.separateGradients;
+  const bool large = double(b.data.size()) >= RenderSettings::kPrefetchBytes;
+  p.prefetch = s.prefetch > 0 || (s.prefetch < 0 && large) ? 8 : 0;
   return p;
 }
 

@@ -24,6 +24,11 @@ struct RenderSettings {
   // Testing only: shading's gradient from seven separate reconstructions (7 x 8 values) instead
   // of the shared 32 values; the reference the kernel's gradient is tested against.
   bool separateGradients = false;
+  // Software prefetch of the voxel rows 8 samples ahead: -1 (default) for bricks of at least
+  // kPrefetchBytes only (ML 1024^3: +10%; 256^3: -6%, docs/perf.md), 0 never, 1 always. The image
+  // is the same bit for bit.
+  int prefetch = -1;
+  static constexpr double kPrefetchBytes = 512.0 * 1024 * 1024;
 };
 
 }  // namespace br

@@ -175,6 +175,32 @@ TEST(Kernel, InterleavedPacketsEqualOnePacket) {
   }
 }
 
+// Software prefetch (forced on: by default only bricks of 512 MiB and more take it) touches no
+// value the kernel computes with: the same image bit for bit, raw, shaded and with termination.
+TEST(Kernel, PrefetchChangesNothing) {
+  const Vec3i n{40, 44, 38};
+  for (ScalarType t : {ScalarType::Float32, ScalarType::UInt8}) {
+    const double top = t == ScalarType::UInt8 ? 255 : 1;
+    const OneBrick s = makeBrick(n, Centering::Zonal, t, [&](int64_t x, int64_t y, int64_t z) {
+      return top * shells(x, y, z, n);
+    });
+    for (int mode = 0; mode < 3; ++mode) {
+      Shot shot;
+      shot.rs.shade = mode == 1;
+      shot.rs.ert = mode == 0 ? 1.0 : 0.99;
+      shot.azimuth = -40 + 30 * mode;
+      shot.rs.prefetch = 0;
+      Result off = render(s, shot);
+      shot.rs.prefetch = 1;
+      Result on = render(s, shot);
+      ASSERT_GT(maxAlpha(off.image), 0.2);
+      const Comparison cmp = compare(off.image, on.image);
+      EXPECT_TRUE(cmp.same) << scalarName(t) << " mode " << mode << ": up to " << cmp.maxDiff;
+      EXPECT_EQ(off.stats.samples, on.stats.samples);
+    }
+  }
+}
+
 // A pixel's ray is the same whichever tile marches it: tiles of odd sizes (not multiples of the
 // packet's 4x4 or 2x4 pixels, single rows and columns) give the brick's image bit for bit, in the
 // native and the 1-lane kernel.
