@@ -5,7 +5,21 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/HugePages.h"
+
 namespace br {
+
+// Zeroed n floats in v, its storage asked for transparent huge pages before the first write when
+// it must grow: a first frame faulted in its two 15 MB framebuffers 4 KiB at a time (~7400 faults,
+// most of the first frame's excess over a later frame of the same view, docs/perf.md).
+inline void assignZeroed(std::vector<float>& v, size_t n) {
+  if (v.capacity() < n) {
+    std::vector<float>().swap(v);
+    v.reserve(n);
+    adviseHugePages(v.data(), n * sizeof(float));
+  }
+  v.assign(n, 0.0f);
+}
 
 // Half-open pixel rectangle [x0, x1) x [y0, y1).
 struct Rect {
@@ -24,7 +38,7 @@ struct Image {
   int width = 0, height = 0;
   std::vector<float> rgba;  // premultiplied until the background is applied at delivery
   Image() = default;
-  Image(int w, int h) : width(w), height(h), rgba(size_t(w) * size_t(h) * 4, 0.0f) {}
+  Image(int w, int h) : width(w), height(h) { assignZeroed(rgba, size_t(w) * size_t(h) * 4); }
   float* pixel(int x, int y) { return rgba.data() + (size_t(y) * width + x) * 4; }
   const float* pixel(int x, int y) const { return rgba.data() + (size_t(y) * width + x) * 4; }
 };
@@ -36,7 +50,7 @@ struct PartialImage {
   std::vector<float> rgba;
   void reset(const Rect& r) {
     rect = r;
-    rgba.assign(size_t(r.area()) * 4, 0.0f);
+    assignZeroed(rgba, size_t(r.area()) * 4);
   }
   float* pixel(int x, int y) {
     return rgba.data() + (size_t(y - rect.y0) * rect.width() + (x - rect.x0)) * 4;
