@@ -89,6 +89,10 @@ def kernel_rows(mb):
     if "ml1024_f32_raw" in mb:
         r = cpu["ml1024_f32_raw"] / f32
         rows.append((big, "≥ 0.8× ML 256³", f"{cpu['ml1024_f32_raw']:.0f} M ({r:.2f}×)", verdict(r >= 0.8)))
+        if "ml1024_f32_raw_noprefetch" in mb:  # the default prefetches in bricks this large
+            n = cpu["ml1024_f32_raw_noprefetch"]
+            rows.append(("ML 1024³ f32 raw without software prefetch, same run", "say it",
+                         f"{n:.0f} M ({n / f32:.2f}×; prefetch {cpu['ml1024_f32_raw'] / n:.2f}×)", "reported"))
     else:
         rows.append((big, "≥ 0.8× ML 256³", "skipped (memory)", "not measured"))
     # The same frame with 1 and 2 threads: the ratio of wall times is the ratio of samples/s.

@@ -71,7 +71,7 @@ phase microbench
 filter='ml256_(f32_raw|u8_raw|i16_raw|f32_default|f32_shade|f32_raw_2threads)$'
 avail_gib=$(awk '/^MemAvailable:/{print int($2 / 1048576)}' /proc/meminfo)
 if [ "$avail_gib" -ge 6 ]; then # its peak RSS is 4.1 GiB (a 1028³ float brick with ghosts)
-  filter="$filter|ml1024_f32_raw"
+  filter="$filter|ml1024_f32_raw" # and ml1024_f32_raw_noprefetch
 else
   log "ML 1024³ skipped: $avail_gib GiB available, it needs about 4.5"
 fi
