@@ -53,7 +53,7 @@ met = total = 0
 ab_ok = ab_total = 0
 for (p, c) in sorted(runs, key=lambda k: (k[0], k[1] == "auto", k[1])):
     j = runs[(p, c)]
-    cpu, wall, pred = j["composite_cpu_s_max_median"], j["composite_s_max"], j["composite_predicted_s"]
+    cpu, wall, pred = j["composite_cpu_s_max_median"], j["composite_s_max"], j["composite_predicted_s_median"]
     ratio = pred / cpu if cpu > 0 else 0
     ok = abs(ratio - 1) <= 0.2
     met, total = met + ok, total + 1

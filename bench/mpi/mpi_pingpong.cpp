@@ -1,7 +1,10 @@
 // Ping-pong between ranks 0 and 1: what plain MPI achieves (preallocated buffers, MPI_Send and
 // MPI_Recv), what brickray's MpiCommunicator achieves for the same messages, and what the auto
 // compositor's start-up measurement (measureCosts) concludes, in one run so they compare.
-// Usage: mpirun -np 2 brickray_mpi_pingpong [REPS]   (docs/perf.md, issue 11)
+// Usage: mpirun -np P brickray_mpi_pingpong [REPS]   (docs/perf.md, issue 11). Ranks 0 and 1
+// ping-pong; with P > 2 the others wait in MPI_Finalize, so that the link is timed as the
+// compositors of a P-rank job see it (Open MPI yields the core in its waits when the ranks
+// outnumber the cores, which costs a 2-rank job nothing and a 3-rank job on 2 cores ~5 us).
 #include <mpi.h>
 
 #include <algorithm>
@@ -20,9 +23,10 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// One-way seconds per message (half a round trip), the median over reps.
+// One-way seconds per message (half a round trip), the median over reps; with `least`, the
+// least of them there (what the link allows: a round trip descheduled is only slower).
 template <typename RoundTrip>
-double oneWay(int reps, RoundTrip&& trip) {
+double oneWay(int reps, RoundTrip&& trip, double* least = nullptr) {
   for (int i = 0; i < 3; ++i) trip();  // warm up the path and the buffers
   std::vector<double> t;
   for (int i = 0; i < reps; ++i) {
@@ -30,6 +34,7 @@ double oneWay(int reps, RoundTrip&& trip) {
     trip();
     t.push_back(br::secondsSince(t0) / 2);
   }
+  if (least) *least = *std::min_element(t.begin(), t.end());
   return median(t);
 }
 
@@ -73,22 +78,25 @@ int main(int argc, char** argv) {
   }
   const std::vector<size_t> sizes = {8, 256 << 10, 1 << 20, 4 << 20};
   if (r == 0)
-    std::printf("%-10s %12s %12s %12s %12s %12s %12s\n", "bytes", "MPI s", "MPI B/s", "comm s",
-                "comm B/s", "old comm s", "old B/s");
-  double alphaMpi = 0, alphaComm = 0, alphaOld = 0;
+    std::printf("%-10s %12s %12s %12s %12s %12s %12s %12s %12s\n", "bytes", "MPI s", "MPI B/s",
+                "comm s", "comm B/s", "old comm s", "old B/s", "MPI least s", "least B/s");
+  double alphaMpi = 0, alphaComm = 0, alphaOld = 0, alphaLeast = 0;
   for (size_t bytes : sizes) {
-    double mpi = 0, viaComm = 0, old = 0;
+    double mpi = 0, viaComm = 0, old = 0, least = 0;
     if (r < 2) {
       std::vector<char> buf(bytes, 1);
-      mpi = oneWay(reps, [&] {
-        if (r == 0) {
-          MPI_Send(buf.data(), int(bytes), MPI_BYTE, 1, 7, MPI_COMM_WORLD);
-          MPI_Recv(buf.data(), int(bytes), MPI_BYTE, 1, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        } else {
-          MPI_Recv(buf.data(), int(bytes), MPI_BYTE, 0, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-          MPI_Send(buf.data(), int(bytes), MPI_BYTE, 0, 7, MPI_COMM_WORLD);
-        }
-      });
+      mpi = oneWay(
+          reps,
+          [&] {
+            if (r == 0) {
+              MPI_Send(buf.data(), int(bytes), MPI_BYTE, 1, 7, MPI_COMM_WORLD);
+              MPI_Recv(buf.data(), int(bytes), MPI_BYTE, 1, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+            } else {
+              MPI_Recv(buf.data(), int(bytes), MPI_BYTE, 0, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+              MPI_Send(buf.data(), int(bytes), MPI_BYTE, 0, 7, MPI_COMM_WORLD);
+            }
+          },
+          &least);
       br::Bytes msg(bytes);
       viaComm = oneWay(reps, [&] {
         if (r == 0) {
@@ -103,12 +111,13 @@ int main(int argc, char** argv) {
       br::Bytes m(bytes);
       old = oneWay(reps, [&] { oldTrip(m, r); });
     }
-    if (bytes == 8) alphaMpi = mpi, alphaComm = viaComm, alphaOld = old;
+    if (bytes == 8) alphaMpi = mpi, alphaComm = viaComm, alphaOld = old, alphaLeast = least;
     if (r == 0)
-      std::printf("%-10zu %12.3g %12.3g %12.3g %12.3g %12.3g %12.3g\n", bytes, mpi,
+      std::printf("%-10zu %12.3g %12.3g %12.3g %12.3g %12.3g %12.3g %12.3g %12.3g\n", bytes, mpi,
                   bytes == 8 ? 0.0 : double(bytes) / (mpi - alphaMpi), viaComm,
                   bytes == 8 ? 0.0 : double(bytes) / (viaComm - alphaComm), old,
-                  bytes == 8 ? 0.0 : double(bytes) / (old - alphaOld));
+                  bytes == 8 ? 0.0 : double(bytes) / (old - alphaOld), least,
+                  bytes == 8 ? 0.0 : double(bytes) / (least - alphaLeast));
   }
   // The old start-up measurement: the mean of 8 round trips of 8 bytes and of 4 of 256 KiB over
   // the old path, beta from their difference; 5 times, to show its spread.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "composite/CostLedger.h"
 #include "composite/LocalComposite.h"
 #include "composite/Schedule.h"
 #include "core/Clock.h"
@@ -210,13 +211,22 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   // composite: this rank's bricks in shared memory, then across ranks (result on rank 0).
   t = Clock::now();
   const double cpu0 = processCpuSeconds(), spun0 = comm.spunSeconds();
+  // The compositing work done here is timed into the compositor's ledger and predicted with its
+  // model (`local`), as the work it does itself.
+  CostLedger* ledger = distributed && compositor ? compositor->ledger() : nullptr;
+  OpCounts local;
   // Only rank 0 holds the full image; the other ranks' memory is their bricks and partials.
+  OpTimer clearOut(ledger);
   if (distributed && s.rank != 0)
     f.image = Image();
   else if (f.image.width != width || f.image.height != height)
     f.image = Image(width, height);
   else
     std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
+  if (distributed && s.rank == 0) {
+    clearOut.done(CostOp::Clear, double(width) * height);
+    local.add(CostOp::Clear, double(width) * height);
+  }
   f.times.wait = 0;
   double spread[4] = {f.times.render, -f.times.render, samples, -samples};
   if (!distributed) {
@@ -234,7 +244,6 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
           return fr.rank == s.rank && fr.bricks.size() > 1;
         }));
     if (f.fragments.size() < runs) f.fragments.resize(runs);  // sized first: `mine` points in
-    double blended = 0, cleared = s.rank == 0 ? double(width) * height : 0;  // for the model
     for (size_t i = 0; i < fragments.size(); ++i) {
       const Fragment& fr = fragments[i];
       if (fr.rank != s.rank) continue;
@@ -243,14 +252,20 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
         continue;
       }
       PartialImage& img = f.fragments[used++];
+      OpTimer clear(ledger);
       resetWithinImage(img, fragmentRects[i], {0, 0, width, height});
-      compositeInOrder(partials, fr.bricks, img);
-      mine.push_back(&img);
-      cleared += double(img.rect.area());
+      clear.done(CostOp::Clear, double(img.rect.area()));
+      local.add(CostOp::Clear, double(img.rect.area()));
+      double blended = 0;
       for (int b : fr.bricks)
         blended += double(partials[size_t(b)].rect.intersect(img.rect).area());
+      OpTimer blend(ledger);
+      compositeInOrder(partials, fr.bricks, img);
+      blend.done(CostOp::LocalBlend, blended);
+      local.add(CostOp::LocalBlend, blended);
+      mine.push_back(&img);
     }
-    double local = secondsSince(t), localCpu = processCpuSeconds() - cpu0;
+    double localWall = secondsSince(t), localCpu = processCpuSeconds() - cpu0;
     const double spunLocal = comm.spunSeconds() - spun0;
     // wait: this rank idle until the slowest rank's partial image is ready (load imbalance),
     // timed as the time in a collective right after the rank's own bricks are composited. It
@@ -268,14 +283,14 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     f.report =
         compositor->compositeFragments(comm, mine, owners, fragmentRects, width, height, f.image);
     f.bytesSent = double(comm.bytesSent() - before);
-    f.times.composite = local + secondsSince(t);
+    f.times.composite = localWall + secondsSince(t);
     // Work: CPU seconds less the seconds spun waiting (at least 0: a rank descheduled while it
     // spun spun for less CPU time than the clock says).
     f.times.compositeCpu = std::max(
         0.0, localCpu + processCpuSeconds() - cpu1 - spunLocal - (comm.spunSeconds() - spun1));
-    // The model's time for this rank's blending of its fragments and clearing of the output
-    // (summarizeFrame keeps the largest over ranks).
-    f.report.predictedSeconds += predictLocalSeconds(f.report.costs, blended, cleared, 0);
+    // The model's time for this rank's clearing and blending here, at the costs it predicted
+    // the compositor's part with (summarizeFrame keeps the largest over ranks).
+    f.report.predictedSeconds += local.seconds(f.report.costs);
   }
   f.times.total = secondsSince(tFrame);
   f.times.renderMax = spread[0], f.times.renderMin = -spread[1];

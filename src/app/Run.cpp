@@ -299,6 +299,7 @@ int runRender(Options& o, Communicator& comm) {
   r.fps = f.times.total > 0 ? 1.0 / f.times.total : 0;
   r.frameSeconds = {f.times.total};
   r.compositeCpuMaxMedian = f.times.compositeCpu;
+  r.compositePredictedMedian = f.report.predictedSeconds;
   r.samplesPerFrame = double(f.samples);
   r.samplesPerSecond = f.times.render > 0 ? double(f.samples) / f.times.render : 0;
   setStages(r, f.times, f.report, 1);
@@ -323,7 +324,7 @@ int runBench(Options& o, Communicator& comm) {
   double first = f.times.total;
   // Rotate about X for the first half of the frames and about Y for the rest, a full turn each.
   int nx = o.frames / 2, ny = o.frames - nx;
-  std::vector<double> frameS, compositeCpuS;
+  std::vector<double> frameS, compositeCpuS, predictedS;
   StageTimes sum;
   double samples = 0, sentMax = 0, sentTotal = 0, predicted = 0;
   bool progress = stderrIsTerminal() && !o.quiet && comm.rank() == 0;
@@ -335,6 +336,7 @@ int runBench(Options& o, Communicator& comm) {
     compositeCpuS.push_back(f.times.compositeCpu);
     addStages(sum, f.times);
     predicted += f.report.predictedSeconds;
+    predictedS.push_back(f.report.predictedSeconds);
     samples += double(f.samples);
     sentMax = std::max(sentMax, f.bytesSentMax), sentTotal += f.bytesSentTotal;
     if (progress) std::fprintf(stderr, "\rbench: frame %d/%d", i + 1, o.frames);
@@ -347,6 +349,7 @@ int runBench(Options& o, Communicator& comm) {
   r.meanFrame = std::accumulate(frameS.begin(), frameS.end(), 0.0) / n;
   r.medianFrame = median(frameS);
   r.compositeCpuMaxMedian = median(compositeCpuS);
+  r.compositePredictedMedian = median(predictedS);
   r.fps = r.meanFrame > 0 ? 1.0 / r.meanFrame : 0;
   r.frameSeconds = frameS;
   r.samplesPerFrame = samples / n;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "composite/Compositor.h"
+#include "composite/CostCalibration.h"
 #include "composite/Schedule.h"
 #include "composite/ScheduleRunner.h"
 
@@ -11,11 +12,13 @@ namespace br {
 
 // The one compositor over the schedule registry: it builds its entry's schedule (cached while P,
 // the image size and, for entries that use it, rank 0's position stay the same) and runs it.
-// With `costs` (auto's, measured once) it predicts with those; without, it measures its own on
-// its first call (measureCosts).
+// With `costs` and `calibration` (auto's, shared by the compositors it chooses; they outlive
+// this) it predicts with those and calibrates them; without, it measures its own on its first
+// call (measureCosts) and calibrates them after every frame (CostCalibration).
 class ScheduledCompositor final : public Compositor {
  public:
-  ScheduledCompositor(const ScheduleEntry& entry, const CommCosts* costs);
+  ScheduledCompositor(const ScheduleEntry& entry, CommCosts* costs = nullptr,
+                      CostCalibration* calibration = nullptr);
   std::string name() const override { return entry_.name; }
   CompositeReport compositeFragments(Communicator& comm,
                                      const std::vector<const PartialImage*>& mine,
@@ -25,17 +28,20 @@ class ScheduledCompositor final : public Compositor {
   CompositeReport run(Communicator& comm, const std::vector<const PartialImage*>& mine,
                       const std::vector<int>& owners, int width, int height, Image& out,
                       const PartialsLayout& layout);
+  CostLedger* ledger() override { return &calibration_->ledger(); }
 
  private:
   const ScheduleEntry& entry_;  // an entry of scheduleRegistry(), which lives for the program
   ScheduleCache cache_;
   ScheduleBuffers buffers_;  // this rank's working images, kept between frames
-  bool measured_ = false;
-  CommCosts costs_;
+  CommCosts ownCosts_;
+  CostCalibration ownCalibration_;
+  CommCosts* costs_;
+  CostCalibration* calibration_;
+  bool measured_;
 };
 
-std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry,
-                                                    const CommCosts* costs = nullptr);
+std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry);
 std::unique_ptr<Compositor> makeAutoCompositor();
 
 }  // namespace br

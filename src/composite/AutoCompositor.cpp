@@ -23,22 +23,26 @@ class AutoCompositor final : public Compositor {
     const int F = int(owners.size());
     if (!measured_) {
       costs_ = measureCosts(comm, width, height);
+      startupOpCosts(costs_);
       measured_ = true;
     }
-    const PartialsLayout layout = measureLayout(comm, mine, owners, rects);
+    const PartialsLayout layout = measureLayout(comm, mine, owners, rects, ledger());
     const int root = firstPositionsOf(owners, comm.size())[0];
     CompositorChoice c = chooseCompositor(F, width, height, activeFraction(layout, width, height),
                                           costs_, root, &owners, &layout);
     std::unique_ptr<ScheduledCompositor>& chosen = chosen_[c.name];
-    if (!chosen) chosen = std::make_unique<ScheduledCompositor>(scheduleEntry(c.name), &costs_);
+    if (!chosen)
+      chosen = std::make_unique<ScheduledCompositor>(scheduleEntry(c.name), &costs_, &calibration_);
     CompositeReport report = chosen->run(comm, mine, owners, width, height, out, layout);
     report.reason = c.reason;
     return report;
   }
+  CostLedger* ledger() override { return &calibration_.ledger(); }
 
  private:
   bool measured_ = false;  // per instance, i.e. per rank: every rank measures on its first call
   CommCosts costs_;
+  CostCalibration calibration_;  // calibrates costs_ on the frames of whichever compositor ran
   // The compositors chosen so far, by name (each keeps its schedule across frames).
   std::map<std::string, std::unique_ptr<ScheduledCompositor>> chosen_;
 };

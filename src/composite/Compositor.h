@@ -13,10 +13,11 @@
 namespace br {
 
 struct CompositeReport {
-  std::string algorithm;        // the algorithm that ran (auto names its choice)
-  std::string reason;           // why auto chose it (empty for an explicit choice)
-  CommCosts costs;              // measured on the compositor's first call (the same on every rank)
-  double predictedSeconds = 0;  // the cost model's time for this frame's compositing
+  std::string algorithm;  // the algorithm that ran (auto names its choice)
+  std::string reason;     // why auto chose it (empty for an explicit choice)
+  CommCosts costs;        // what the prediction used: measured on the first call, then calibrated
+                          // on the frames before this one (the same on every rank)
+  double predictedSeconds = 0;  // the cost model's CPU seconds of this rank's compositing
 };
 
 class Compositor {
@@ -43,6 +44,10 @@ class Compositor {
                                              const std::vector<int>& owners,
                                              const std::vector<Rect>& rects, int width, int height,
                                              Image& out) = 0;
+  // Where the caller times the compositing work it does for this compositor before calling it
+  // (clearing the output, blending a rank's bricks into its fragments), so that the cost model
+  // calibrates on it too; null when the compositor keeps no ledger. The compositor's own rank.
+  virtual CostLedger* ledger() { return nullptr; }
 };
 
 // The layout of `composite` (one image per rank, `order`, rects by rank) as fragments: owners

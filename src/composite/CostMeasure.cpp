@@ -1,6 +1,7 @@
 // The costs the model of CostModel.h runs on, measured at start-up: latency and bandwidth of the
 // communicator with ping-pongs between rank pairs, and the speed of blending sparse frames.
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "composite/CostModel.h"
@@ -16,25 +17,20 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
-// The lower quartile: a round trip is never faster than the path allows, and a descheduled one
-// is slower by a scheduling quantum, so on a machine with more runnable processes than cores
-// (where the median itself measured 0.24-0.37 ms for alpha) the fast quarter is the path's.
-double lowerQuartile(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 4];
-}
-
 }  // namespace
 
-// Ranks 2i and 2i+1 ping-pong (an odd last rank sits out); each rank times its own side. Every
-// message is answered before the next is sent, and send() never blocks, so the pair cannot
-// deadlock. Each figure is the LOWER QUARTILE of single round trips: the mean of a few, as this
-// used to take, let one descheduled round trip on a shared machine set alpha (22 us against MPI's
-// 0.4) and a big-minus-small difference of two noisy means set beta to anything from 45 MB/s to
-// "infinite" (and under load the median, lowerQuartile says why). The large message is 1 MiB, the
-// size of the compositing frames of a 1024x933 image, sent through the communicator as the
-// compositors send (reused buffers, no copies). The allreduceMax keeps the slowest pair and is
-// exact, so every rank ends with bit-identical costs and therefore makes the same choice.
+// Ranks 2i and 2i+1 ping-pong, ONE PAIR AT A TIME while every other rank waits in a collective
+// (it sleeps there after its first millisecond), so that where ranks outnumber cores (P = 3, 4
+// on 2) the pair has the cores to itself; each rank times its own side. Every message is
+// answered before the next is sent, and send() never blocks, so the pair cannot deadlock. Each
+// figure is the MINIMUM over the single round trips of at least 3 ms of ping-pong (and at least
+// 50 small and 20 large ones): a round trip is never faster than the link allows, and one that
+// was descheduled (a scheduling quantum, milliseconds) or shared its core with a rank still
+// spinning into its wait is only slower, so the minimum is the link's time. (The lower quartile,
+// as this took before, measured 5-67 us at P = 3, 4 against MPI's 0.5; the mean of a few, before
+// that, 22 us.) The large message is 1 MiB, the size of the compositing frames of a 1024x933
+// image, sent through the communicator as the compositors send (reused buffers, no copies). The
+// allreduceMax keeps the slowest pair and is exact, so every rank ends with bit-identical costs.
 CommCosts measureCosts(Communicator& comm, int width, int height) {
   const int r = comm.rank(), partner = r ^ 1;
   const uint64_t sentBefore = comm.bytesSent();
@@ -66,41 +62,55 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   const double encode = perPixel([&] { frame = encodeSparse(b, b.rect, std::move(frame)); });
   const double copy = perPixel([&] { copyPixels(b, viewOf(a), a.rect); });
   v[3] = 0.5 * (encode + copy);
-  if (partner < comm.size()) {
-    auto oneWay = [&](size_t bytes, int reps) {
-      Bytes msg(bytes);
-      std::vector<double> t;
-      for (int i = 0; i < reps + 2; ++i) {  // the first two warm up the path and the buffers
-        auto t0 = Clock::now();
-        if (r % 2 == 0) {
-          comm.send(partner, kProbeTag, std::move(msg));
-          msg = comm.recv(partner, kProbeTag);
-        } else {
-          msg = comm.recv(partner, kProbeTag);
-          comm.send(partner, kProbeTag, std::move(msg));
+  for (int pair = 0; 2 * pair + 1 < comm.size(); ++pair) {
+    double none = 0;
+    if (r / 2 == pair) {
+      auto oneWay = [&](size_t bytes, int reps) {
+        Bytes msg(bytes);
+        double best = INFINITY;
+        const auto start = Clock::now();
+        for (int i = 0;; ++i) {
+          auto t0 = Clock::now();
+          // Both sides stop together: the even rank decides and says so in the first byte of
+          // the message it sends, which comes back unchanged.
+          bool last = false;
+          if (r % 2 == 0) {
+            last = i >= reps + 1 && secondsSince(start) >= 3e-3;
+            msg[0] = std::byte(last);
+            comm.send(partner, kProbeTag, std::move(msg));
+            msg = comm.recv(partner, kProbeTag);
+          } else {
+            msg = comm.recv(partner, kProbeTag);
+            last = msg[0] == std::byte(1);
+            comm.send(partner, kProbeTag, std::move(msg));
+          }
+          comm.flush();
+          if (i >= 2) best = std::min(best, secondsSince(t0) / 2.0);  // two warm the path up
+          if (last) break;
         }
-        comm.flush();
-        if (i >= 2) t.push_back(secondsSince(t0) / 2.0);
-      }
-      return lowerQuartile(t);
-    };
-    constexpr size_t kBig = size_t(1) << 20;
-    const double small = oneWay(8, 21);
-    const double big = oneWay(kBig, 11);
-    v[0] = small;
-    // Where a descheduled round trip set the small median (a scheduling quantum, milliseconds),
-    // big - small says nothing; the big message's own time still bounds the bandwidth.
-    v[1] = (big > 2 * small ? big - small : big) / double(kBig);
+        return best;
+      };
+      constexpr size_t kBig = size_t(1) << 20;
+      const double small = oneWay(8, 50);
+      const double big = oneWay(kBig, 20);
+      v[0] = small;
+      v[1] = (big > small ? big - small : big) / double(kBig);
+    }
+    comm.allreduceMax(&none, 1);  // the others wait here while this pair measures
   }
   comm.allreduceMax(v, 4);
   comm.flush();
   comm.discountBytesSent(comm.bytesSent() - sentBefore);
-  return {v[0], v[1], v[2], v[3]};
+  CommCosts c;
+  c.alpha = v[0], c.secondsPerByte = v[1], c.secondsPerPixel = v[2], c.secondsPerPixelCopied = v[3];
+  return c;
 }
 
 std::vector<double> activePixels(Communicator& comm, const std::vector<const PartialImage*>& mine,
-                                 const std::vector<int>& owners) {
+                                 const std::vector<int>& owners, CostLedger* ledger) {
   std::vector<double> active(owners.size(), 0.0);
+  OpTimer timer(ledger);
+  double scanned = 0;
   size_t i = 0;
   for (size_t p = 0; p < owners.size() && i < mine.size(); ++p) {
     if (owners[p] != comm.rank()) continue;
@@ -114,15 +124,18 @@ std::vector<double> activePixels(Communicator& comm, const std::vector<const Par
       for (int x = r.x0; x < r.x1; ++x, px += 4) n += isActive(px);
     }
     active[p] = n * double(r.height()) / rows;
+    scanned += rows * double(r.width());
   }
+  timer.done(CostOp::Scan, scanned);
   // Each entry is non-zero on one rank at most, so the sum is that rank's value, bit for bit.
   comm.allreduceSum(active.data(), int(active.size()));
   return active;
 }
 
 PartialsLayout measureLayout(Communicator& comm, const std::vector<const PartialImage*>& mine,
-                             const std::vector<int>& owners, const std::vector<Rect>& rects) {
-  return {rects, activePixels(comm, mine, owners)};
+                             const std::vector<int>& owners, const std::vector<Rect>& rects,
+                             CostLedger* ledger) {
+  return {rects, activePixels(comm, mine, owners, ledger)};
 }
 
 double activeFraction(const PartialsLayout& layout, int width, int height) {
@@ -132,7 +145,7 @@ double activeFraction(const PartialsLayout& layout, int width, int height) {
   return pixels > 0 ? active / pixels : 0.0;
 }
 
-double scannedPixels(const PartialsLayout& layout, const std::vector<int>& owners) {
+double scannedPixels(const PartialsLayout& layout, const std::vector<int>& owners, int rank) {
   std::vector<double> byRank;
   for (size_t p = 0; p < owners.size() && p < layout.rects.size(); ++p) {
     const Rect& r = layout.rects[p];
@@ -141,6 +154,7 @@ double scannedPixels(const PartialsLayout& layout, const std::vector<int>& owner
     const int rows = (r.height() + kActiveRowStride - 1) / kActiveRowStride;
     byRank[size_t(owners[p])] += double(rows) * double(r.width());
   }
+  if (rank >= 0) return size_t(rank) < byRank.size() ? byRank[size_t(rank)] : 0.0;
   return byRank.empty() ? 0.0 : *std::max_element(byRank.begin(), byRank.end());
 }
 

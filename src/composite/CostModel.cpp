@@ -11,14 +11,6 @@
 namespace br {
 namespace {
 
-struct Load {
-  double msgIn = 0, msgOut = 0, bytesIn = 0, bytesOut = 0, pixelsIn = 0, pixelsCopied = 0;
-  double seconds(const CommCosts& c) const {
-    return c.alpha * std::max(msgIn, msgOut) + c.secondsPerByte * std::max(bytesIn, bytesOut) +
-           c.secondsPerPixel * pixelsIn + c.secondsPerPixelCopied * pixelsCopied;
-  }
-};
-
 double area(const Rect& r) {
   return r.empty() ? 0.0 : double(r.area());
 }
@@ -37,7 +29,30 @@ double sparseFrameBytes(const Rect& region, double activePixels) {
          double(kSparsePixelBytes) * activePixels;
 }
 
-double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0Position,
+void OpCounts::add(const OpCounts& o) {
+  for (int k = 0; k < kCostOps; ++k) calls[k] += o.calls[k], n[k] += o.n[k], m[k] += o.m[k];
+}
+
+double OpCounts::seconds(const CommCosts& c) const {
+  double t = 0;
+  for (int k = 0; k < kCostOps; ++k) t += c.op[k].seconds(calls[k], n[k], m[k]);
+  return t;
+}
+
+void startupOpCosts(CommCosts& c) {
+  const double mu = c.secondsPerPixelCopied, gamma = c.secondsPerPixel;
+  c.op[int(CostOp::Encode)] = {0, 0.5 * mu, 0.5 * mu};
+  c.op[int(CostOp::Blend)] = {0, gamma, 0};
+  c.op[int(CostOp::Copy)] = {0, mu, 0};
+  c.op[int(CostOp::Clear)] = {0, 0.5 * mu, 0};
+  c.op[int(CostOp::Send)] = {0, 0, 0};
+  c.op[int(CostOp::Recv)] = {c.alpha, c.secondsPerByte, 0};
+  c.op[int(CostOp::Scan)] = {0, 0.5 * mu, 0};
+  c.op[int(CostOp::LocalBlend)] = {0, gamma, 0};
+  c.calibratedFrames = 0;
+}
+
+Replay replaySchedule(const Schedule& s, double f, int rank0Position,
                       const std::vector<int>* owners, const PartialsLayout* layout) {
   BR_CHECK(rank0Position >= 0 && rank0Position < s.ranks);
   f = std::clamp(f, 0.0, 1.0);
@@ -48,6 +63,8 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
   auto rankOf = [&](size_t p) { return owners ? size_t((*owners)[p]) : p; };
   size_t R = P;
   if (owners) R = size_t(*std::max_element(owners->begin(), owners->end())) + 1;
+  Replay out;
+  out.ranks = int(R);
   // Each position's extent (where its data can be non-transparent, as the executor derives it)
   // and its active pixels, spread evenly over the extent.
   const Rect image{0, 0, s.width, s.height};
@@ -59,10 +76,25 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
       active[p] = std::clamp(layout->active[p], 0.0, area(ext[p]));
     }
   auto density = [&](size_t p) { return area(ext[p]) > 0 ? active[p] / area(ext[p]) : 0.0; };
+  // A transfer of `region` from position `from` (clipped to its extent, not empty) to `to`.
+  auto transfer = [&](std::vector<OpCounts>& ops, std::vector<ReplayMessage>& msgs, size_t from,
+                      size_t to, const Rect& region) {
+    const double a = area(region) * density(from);
+    OpCounts& out = ops[rankOf(from)];
+    OpCounts& in = ops[rankOf(to)];
+    out.add(CostOp::Encode, area(region), a);
+    if (&in != &out) {  // between two positions of one rank no message
+      const double bytes = sparseFrameBytes(region, a);
+      out.add(CostOp::Send, bytes);
+      in.add(CostOp::Recv, bytes);
+      msgs.push_back({int(rankOf(from)), int(rankOf(to)), bytes});
+    }
+    in.add(CostOp::Blend, a);
+  };
   std::vector<bool> rewritten(P, false);  // held in the executor's own buffer (after a round)
-  double total = 0;
   for (const Round& round : s.rounds) {
-    std::vector<Load> load(R);
+    std::vector<OpCounts> ops(R);
+    std::vector<ReplayMessage> msgs;
     std::vector<Rect> next(P);
     // What contributes to each position's next data: (pixels covered, density), independent.
     std::vector<std::vector<std::pair<double, double>>> parts(P);
@@ -74,24 +106,18 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
       const size_t from = size_t(t.from), to = size_t(t.to);
       const Rect region = clipRect(t.region, ext[from]);
       if (region.empty()) continue;  // the executor sends nothing
-      const double a = area(region) * density(from);
-      Load& in = load[rankOf(to)];
-      Load& out = load[rankOf(from)];
-      out.pixelsCopied += a, in.pixelsIn += a;  // encoded, then blended
-      if (&in != &out) {                        // between two positions of one rank no message
-        const double bytes = sparseFrameBytes(region, a);
-        out.msgOut += 1, out.bytesOut += bytes;
-        in.msgIn += 1, in.bytesIn += bytes;
-      }
+      transfer(ops, msgs, from, to, region);
       next[to] = boundingUnion(next[to], region);
       parts[to].emplace_back(area(region), density(from));
     }
     for (size_t p = 0; p < P; ++p) {
       // The executor keeps its buffer where nothing is dropped; otherwise it clears a buffer over
-      // the new extent (half a copy a pixel: it only writes) and copies the kept part, densely.
+      // the new extent and copies the kept part into it, densely.
       const bool reused = rewritten[p] && next[p] == ext[p] && contains(round.keep[p], ext[p]);
-      if (!reused)
-        load[rankOf(p)].pixelsCopied += 0.5 * area(next[p]) + area(clipRect(ext[p], round.keep[p]));
+      if (!reused) {
+        ops[rankOf(p)].add(CostOp::Clear, area(next[p]));
+        ops[rankOf(p)].add(CostOp::Copy, area(clipRect(ext[p], round.keep[p])));
+      }
       rewritten[p] = true;
       double transparent = 1;
       for (const auto& [pixels, d] : parts[p])
@@ -99,36 +125,47 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
       active[p] = area(next[p]) * (1 - transparent);
     }
     ext = std::move(next);
-    double worst = 0;
-    for (const Load& l : load) worst = std::max(worst, l.seconds(c));
-    total += worst;
+    out.rounds.push_back(std::move(ops));
+    out.messages.push_back(std::move(msgs));
   }
-  // The gather: rank 0 copies its own regions (densely) while the others encode theirs, then
-  // receives and blends every other owned region.
-  Load gather;
-  std::vector<double> copied(R, 0.0);
+  // The gather: rank 0 copies its own regions (densely); the others encode and send theirs,
+  // which rank 0 receives and blends into the output.
+  std::vector<OpCounts> ops(R);
+  std::vector<ReplayMessage> msgs;
   const size_t root = rankOf(size_t(rank0Position));
   for (size_t p = 0; p < P; ++p) {
     const Rect region = clipRect(s.owned[p], ext[p]);
     if (region.empty()) continue;
-    const double a = area(region) * density(p);
     if (rankOf(p) == root) {
-      copied[root] += area(region);
+      ops[root].add(CostOp::Copy, area(region));
       continue;
     }
-    copied[rankOf(p)] += a;
-    gather.msgIn += 1;
-    gather.bytesIn += sparseFrameBytes(region, a);
-    gather.pixelsIn += a;
+    const double a = area(region) * density(p), bytes = sparseFrameBytes(region, a);
+    ops[rankOf(p)].add(CostOp::Encode, area(region), a);
+    ops[rankOf(p)].add(CostOp::Send, bytes);
+    ops[root].add(CostOp::Recv, bytes);
+    ops[root].add(CostOp::Blend, a);
+    msgs.push_back({int(rankOf(p)), int(root), bytes});
   }
-  gather.pixelsCopied = *std::max_element(copied.begin(), copied.end());
-  return total + gather.seconds(c);
+  out.rounds.push_back(std::move(ops));
+  out.messages.push_back(std::move(msgs));
+  return out;
 }
 
-double predictLocalSeconds(const CommCosts& c, double pixelsBlended, double pixelsCleared,
-                           double pixelsScanned) {
-  return c.secondsPerPixel * pixelsBlended +
-         0.5 * c.secondsPerPixelCopied * (pixelsCleared + pixelsScanned);
+std::vector<double> predictRankSeconds(const Schedule& s, const CommCosts& c, double f,
+                                       int rank0Position, const std::vector<int>* owners,
+                                       const PartialsLayout* layout) {
+  const Replay r = replaySchedule(s, f, rank0Position, owners, layout);
+  std::vector<double> t(size_t(r.ranks), 0.0);
+  for (const std::vector<OpCounts>& round : r.rounds)
+    for (size_t k = 0; k < round.size(); ++k) t[k] += round[k].seconds(c);
+  return t;
+}
+
+double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0Position,
+                      const std::vector<int>* owners, const PartialsLayout* layout) {
+  const std::vector<double> t = predictRankSeconds(s, c, f, rank0Position, owners, layout);
+  return t.empty() ? 0.0 : *std::max_element(t.begin(), t.end());
 }
 
 CompositorChoice chooseCompositor(int ranks, int width, int height, double f, const CommCosts& c,

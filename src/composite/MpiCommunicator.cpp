@@ -119,12 +119,19 @@ Bytes MpiCommunicator::recv(int from, int tag) {
         return arrived != 0;
       },
       &spunSeconds_);
+  const auto t0 = Clock::now();
   int count = 0;
   MPI_Get_count(&st, MPI_BYTE, &count);
+  // A spare that must grow grows to twice the largest message so far, not twice this one:
+  // the frames of a schedule vary in size from frame to frame, and a buffer grown to fit each
+  // was a fresh allocation whose pages the receive (MPI's copy) faulted in again (5-12 ms of a
+  // P = 2 direct-send frame).
+  largest_ = std::max(largest_, size_t(count));
   Bytes b = takeSpare(size_t(count));
-  growOnce(b, size_t(count));
+  growOnce(b, largest_);
   b.resize(size_t(count));  // within the spare's capacity: no allocation, no page faults
   MPI_Recv(b.data(), count, MPI_BYTE, from, tag, comm_, MPI_STATUS_IGNORE);
+  recvWorkSeconds_ += secondsSince(t0);
   return b;
 }
 

@@ -36,6 +36,7 @@ class MpiCommunicator final : public Communicator {
   std::list<std::pair<MPI_Request, Bytes>> pending_;
   // Buffers of finished messages, for recv() and spare() to reuse (at most kSpares, the largest).
   std::vector<Bytes> spares_;
+  size_t largest_ = 0;  // the largest message received so far
   Bytes takeSpare(size_t atLeast);
 };
 

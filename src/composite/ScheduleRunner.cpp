@@ -6,12 +6,17 @@
 #include <deque>
 #include <string>
 
+#include "composite/CostLedger.h"
 #include "composite/LocalComposite.h"
 #include "composite/SparseImage.h"
 #include "core/Error.h"
 
 namespace br {
 namespace {
+
+double area(const Rect& r) {
+  return r.empty() ? 0.0 : double(r.area());
+}
 
 std::string str(const Rect& r) {
   char b[96];
@@ -79,7 +84,8 @@ std::vector<int> firstPositionsOf(const std::vector<int>& owners, int ranks) {
 
 void runSchedule(Communicator& comm, const Schedule& s,
                  const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,
-                 const std::vector<Rect>& rects, Image& out, ScheduleBuffers* reuse) {
+                 const std::vector<Rect>& rects, Image& out, ScheduleBuffers* reuse,
+                 CostLedger* ledger) {
   // Checks on data identical on every rank throw on every rank alike, before any message.
   const int P = comm.size();
   const int F = int(owners.size());
@@ -100,15 +106,48 @@ void runSchedule(Communicator& comm, const Schedule& s,
   for (int p = 0; p < F; ++p) ext[size_t(p)] = clipRect(rects[size_t(p)], image);
 
   // The data of each position this rank holds: its image in `mine` until the first round
-  // rewrites it into held[p], whose rect is always ext[p]. Only this rank's thread touches them.
+  // rewrites it into held[slot[p]], whose rect is always ext[p]. Only this rank's thread touches
+  // them. The buffers go by the rank's own count of its positions (its first, second, ...), not
+  // by position: which positions a rank holds changes with the view, and buffers by position
+  // had a rank fault in a fresh whole-image buffer every time it came to hold a new one (at
+  // P = 3, 200-500 page faults a buffer, 5-30 ms of a frame's compositing in its clears).
   std::vector<const PartialImage*> cur(static_cast<size_t>(F), nullptr);
   ScheduleBuffers own;
   ScheduleBuffers& buffers = reuse ? *reuse : own;
   std::vector<PartialImage>& held = buffers.held;
   std::vector<PartialImage>& spare = buffers.spare;
-  if (held.size() < size_t(F)) held.resize(size_t(F)), spare.resize(size_t(F));
+  std::vector<size_t> slot(static_cast<size_t>(F), 0);
+  size_t mineCount = 0;
+  for (int p = 0; p < F; ++p)
+    if (held_by_me(p)) slot[size_t(p)] = mineCount++;
+  if (held.size() < mineCount) held.resize(mineCount), spare.resize(mineCount);
   for (int p = 0, i = 0; p < F; ++p)
     if (held_by_me(p)) cur[size_t(p)] = mine[size_t(i++)];
+  // The operations, timed into `ledger` (when not null) by the counts the cost model charges.
+  auto encode = [&](const PartialImage& src, const Rect& R) {
+    OpTimer t(ledger);
+    SparseFrameInfo info;
+    Bytes f = encodeSparse(src, R, comm.spare(), &info);
+    t.done(CostOp::Encode, area(R), double(info.activePixels));
+    return f;
+  };
+  auto send = [&](int to, int tag, Bytes f) {
+    const double bytes = double(f.size());
+    OpTimer t(ledger);
+    comm.send(to, tag, std::move(f));
+    t.done(CostOp::Send, bytes);
+  };
+  auto recv = [&](int from, int tag) {
+    const double before = comm.recvWorkSeconds();
+    Bytes f = comm.recv(from, tag);
+    if (ledger) ledger->add(CostOp::Recv, double(f.size()), 0, comm.recvWorkSeconds() - before);
+    return f;
+  };
+  auto blend = [&](const Bytes& f, const Rect& R, PixelView dst, bool inFront) {
+    OpTimer t(ledger);
+    const SparseFrameInfo info = blendSparse(f, R, dst, inFront);
+    t.done(CostOp::Blend, double(info.activePixels), double(info.runs));
+  };
   std::deque<Bytes> local;  // this round's frames between two positions of this rank, in order
   for (size_t r = 0; r < s.rounds.size(); ++r) {
     const Round& round = s.rounds[r];
@@ -121,9 +160,9 @@ void runSchedule(Communicator& comm, const Schedule& s,
       const Rect R = clipRect(t.region, ext[size_t(t.from)]);
       if (R.empty()) continue;
       if (held_by_me(t.to))
-        local.push_back(encodeSparse(*cur[size_t(t.from)], R, comm.spare()));
+        local.push_back(encode(*cur[size_t(t.from)], R));
       else
-        comm.send(owners[size_t(t.to)], tag, encodeSparse(*cur[size_t(t.from)], R, comm.spare()));
+        send(owners[size_t(t.to)], tag, encode(*cur[size_t(t.from)], R));
     }
     // Everyone's extent after the round: what it keeps plus what reaches it.
     std::vector<Rect> next(static_cast<size_t>(F));
@@ -135,12 +174,18 @@ void runSchedule(Communicator& comm, const Schedule& s,
     for (int p = 0; p < F; ++p) {
       if (!held_by_me(p)) continue;
       const Rect pNext = next[size_t(p)];
-      PartialImage& h = held[size_t(p)];
+      PartialImage& h = held[slot[size_t(p)]];
       if (cur[size_t(p)] == &h && h.rect == pNext && contains(round.keep[size_t(p)], h.rect))
         continue;
-      PartialImage& buf = spare[size_t(p)];  // reset keeps its memory: no page faults when warm
+      PartialImage& buf =
+          spare[slot[size_t(p)]];  // reset keeps its memory: no page faults when warm
+      OpTimer clear(ledger);
       resetWithinImage(buf, pNext, image);
-      copyPixels(*cur[size_t(p)], viewOf(buf), clipRect(ext[size_t(p)], round.keep[size_t(p)]));
+      clear.done(CostOp::Clear, area(pNext));
+      const Rect kept = clipRect(ext[size_t(p)], round.keep[size_t(p)]);
+      OpTimer copy(ledger);
+      copyPixels(*cur[size_t(p)], viewOf(buf), kept);
+      copy.done(CostOp::Copy, area(kept));
       std::swap(h, buf);
       cur[size_t(p)] = &h;
     }
@@ -153,9 +198,9 @@ void runSchedule(Communicator& comm, const Schedule& s,
         frame = std::move(local.front());
         local.pop_front();
       } else {
-        frame = comm.recv(owners[size_t(t.from)], tag);
+        frame = recv(owners[size_t(t.from)], tag);
       }
-      blendSparse(frame, R, viewOf(held[size_t(t.to)]), t.inFront);
+      blend(frame, R, viewOf(held[slot[size_t(t.to)]]), t.inFront);
       comm.recycle(std::move(frame));
     }
     BR_CHECK(local.empty());
@@ -169,18 +214,20 @@ void runSchedule(Communicator& comm, const Schedule& s,
     for (int p = 0; p < F; ++p) {
       if (!held_by_me(p)) continue;
       const Rect R = clipRect(s.owned[size_t(p)], ext[size_t(p)]);
-      if (!R.empty()) comm.send(0, kGatherTag, encodeSparse(*cur[size_t(p)], R, comm.spare()));
+      if (!R.empty()) send(0, kGatherTag, encode(*cur[size_t(p)], R));
     }
   } else {
     PixelView o = viewOf(out);
     for (int p = 0; p < F; ++p) {
       const Rect R = clipRect(s.owned[size_t(p)], ext[size_t(p)]);
       if (R.empty()) continue;
-      if (held_by_me(p))
+      if (held_by_me(p)) {
+        OpTimer copy(ledger);
         copyPixels(*cur[size_t(p)], o, R);
-      else {  // behind the transparent `out`: a copy
-        Bytes frame = comm.recv(owners[size_t(p)], kGatherTag);
-        blendSparse(frame, R, o, false);
+        copy.done(CostOp::Copy, area(R));
+      } else {  // behind the transparent `out`: a copy
+        Bytes frame = recv(owners[size_t(p)], kGatherTag);
+        blend(frame, R, o, false);
         comm.recycle(std::move(frame));
       }
     }

@@ -4,6 +4,7 @@
 #include <functional>
 #include <vector>
 
+#include "composite/CostLedger.h"
 #include "composite/Schedule.h"
 #include "core/Communicator.h"
 #include "core/Image.h"
@@ -39,11 +40,14 @@ std::vector<int> firstPositionsOf(const std::vector<int>& owners, int ranks);
 // working buffers are `reuse`'s (kept by the caller between calls, so that a frame's multi-MiB
 // buffers are not freshly faulted in every time) or, without it, live only inside this call.
 struct ScheduleBuffers {
-  std::vector<PartialImage> held, spare;  // per position; contents meaningless between calls
+  // Per position this rank holds, in order (its first, second, ...); contents meaningless
+  // between calls.
+  std::vector<PartialImage> held, spare;
 };
 void runSchedule(Communicator& comm, const Schedule& s,
                  const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,
-                 const std::vector<Rect>& rects, Image& out, ScheduleBuffers* reuse = nullptr);
+                 const std::vector<Rect>& rects, Image& out, ScheduleBuffers* reuse = nullptr,
+                 CostLedger* ledger = nullptr);
 
 // The last schedule a compositor instance built; frames of one run share P and the image size.
 // Per instance, hence per rank: a Compositor instance belongs to one rank (not shared).

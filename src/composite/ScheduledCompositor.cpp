@@ -4,16 +4,19 @@
 
 namespace br {
 
-ScheduledCompositor::ScheduledCompositor(const ScheduleEntry& entry, const CommCosts* costs)
-    : entry_(entry) {
-  if (costs) costs_ = *costs, measured_ = true;
-}
+ScheduledCompositor::ScheduledCompositor(const ScheduleEntry& entry, CommCosts* costs,
+                                         CostCalibration* calibration)
+    : entry_(entry),
+      costs_(costs ? costs : &ownCosts_),
+      calibration_(calibration ? calibration : &ownCalibration_),
+      measured_(costs != nullptr) {}
 
 CompositeReport ScheduledCompositor::compositeFragments(
     Communicator& comm, const std::vector<const PartialImage*>& mine,
     const std::vector<int>& owners, const std::vector<Rect>& rects, int width, int height,
     Image& out) {
-  return run(comm, mine, owners, width, height, out, measureLayout(comm, mine, owners, rects));
+  return run(comm, mine, owners, width, height, out,
+             measureLayout(comm, mine, owners, rects, ledger()));
 }
 
 CompositeReport ScheduledCompositor::run(Communicator& comm,
@@ -25,21 +28,26 @@ CompositeReport ScheduledCompositor::run(Communicator& comm,
   const int root = entry_.usesRank0Position ? rank0 : 0;
   const Schedule& s =
       cache_.get(F, width, height, root, [&] { return entry_.build(F, width, height, root); });
-  // The cost model's prediction for this frame, from costs measured before the first frame's
-  // messages (collectives on data every rank shares: the same bits everywhere): the schedule
-  // over this frame's layout plus the scan that counted its active pixels.
-  if (!measured_) costs_ = measureCosts(comm, width, height), measured_ = true;
-  CompositeReport report{name(), "", costs_,
-                         predictLocalSeconds(costs_, 0, 0, scannedPixels(layout, owners)) +
-                             predictSeconds(s, costs_, activeFraction(layout, width, height), rank0,
-                                            &owners, &layout)};
-  runSchedule(comm, s, mine, owners, layout.rects, out, &buffers_);
+  if (!measured_) {
+    *costs_ = measureCosts(comm, width, height);
+    startupOpCosts(*costs_);
+    measured_ = true;
+  }
+  // The cost model's prediction of this rank's work in this frame, from the costs calibrated on
+  // the frames before it (the same bits on every rank): the schedule over this frame's layout
+  // plus the scan that counted its active pixels.
+  OpCounts scan;
+  scan.add(CostOp::Scan, scannedPixels(layout, owners, comm.rank()));
+  const std::vector<double> work = predictRankSeconds(
+      s, *costs_, activeFraction(layout, width, height), rank0, &owners, &layout);
+  CompositeReport report{name(), "", *costs_, scan.seconds(*costs_) + work[size_t(comm.rank())]};
+  runSchedule(comm, s, mine, owners, layout.rects, out, &buffers_, &calibration_->ledger());
+  calibration_->update(comm, *costs_);
   return report;
 }
 
-std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry,
-                                                    const CommCosts* costs) {
-  return std::make_unique<ScheduledCompositor>(entry, costs);
+std::unique_ptr<Compositor> makeScheduledCompositor(const ScheduleEntry& entry) {
+  return std::make_unique<ScheduledCompositor>(entry);
 }
 
 }  // namespace br

@@ -144,7 +144,8 @@ void encodePass(RunEncoder<Write>& e, const PartialImage& src, const Rect& r) {
 
 }  // namespace
 
-Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse) {
+Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse,
+                   SparseFrameInfo* info) {
   const Rect region = normalized(regionIn);
   if (uint64_t(region.area()) > std::numeric_limits<uint32_t>::max())
     throw InternalError("sparse image region of " + std::to_string(region.area()) +
@@ -169,6 +170,7 @@ Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse) {
   write.w = w;
   encodePass(write, src, region);
   BR_CHECK_EQ(size_t(write.w - f.data()), f.size());
+  if (info) *info = {region, int64_t(count.runs), int64_t(count.activeTotal)};
   return f;
 }
 
@@ -181,14 +183,17 @@ SparseFrameInfo inspectSparse(const Bytes& frame) {
   return info;
 }
 
-void blendSparse(const Bytes& frame, const Rect& expected, PixelView dst, bool inFront) {
+SparseFrameInfo blendSparse(const Bytes& frame, const Rect& expected, PixelView dst, bool inFront) {
   // Check the header before touching dst: the region decides where pixels land.
   const Rect r = normalized(readHeader(frame));
   const Rect& d = dst.rect;
   if (r != normalized(expected)) badFrame("region is not the one the schedule sends");
   if (!r.empty() && (r.x0 < d.x0 || r.y0 < d.y0 || r.x1 > d.x1 || r.y1 > d.y1))
     badFrame("region lies outside the receiving buffer");
-  walkFrame(frame, [&](uint64_t first, uint64_t active, const std::byte* px) {
+  SparseFrameInfo info;
+  info.region = walkFrame(frame, [&](uint64_t first, uint64_t active, const std::byte* px) {
+    ++info.runs;
+    info.activePixels += int64_t(active);
     const uint64_t w = uint64_t(r.width());
     int x = r.x0 + int(first % w), y = r.y0 + int(first / w);
     float* o = dst.rgba + (size_t(y - d.y0) * d.width() + (x - d.x0)) * 4;
@@ -210,6 +215,7 @@ void blendSparse(const Bytes& frame, const Rect& expected, PixelView dst, bool i
       }
     }
   });
+  return info;
 }
 
 PartialImage decodeSparse(const Bytes& frame) {

@@ -41,13 +41,14 @@ inline bool isActive(const float* p) {
 // as inactive, so the region may overhang the partial image. The frame is sized exactly:
 // kSparseHeaderBytes + kSparseRunBytes * runs + kSparsePixelBytes * active pixels. The frame is
 // built in `reuse`'s memory (Communicator::spare()) where it is large enough.
-Bytes encodeSparse(const PartialImage& src, const Rect& region, Bytes reuse = {});
-
 struct SparseFrameInfo {
   Rect region;
   int64_t runs = 0;
   int64_t activePixels = 0;
 };
+// With `info`, it receives the frame's region, runs and active pixels.
+Bytes encodeSparse(const PartialImage& src, const Rect& region, Bytes reuse = {},
+                   SparseFrameInfo* info = nullptr);
 
 // Checks every field of a frame (magic, version, kind, region, payload length, that the runs
 // cover the region exactly and the pixels fill the payload exactly); throws InternalError if not.
@@ -55,8 +56,9 @@ SparseFrameInfo inspectSparse(const Bytes& frame);
 
 // Blends the frame's active pixels into dst: in front of what dst holds (inFront) or behind it.
 // The frame's region must equal `expected` and lie inside dst.rect; a bad frame throws
-// InternalError (having possibly blended the pixels before the fault).
-void blendSparse(const Bytes& frame, const Rect& expected, PixelView dst, bool inFront);
+// InternalError (having possibly blended the pixels before the fault). Returns the frame's
+// region, runs and active pixels.
+SparseFrameInfo blendSparse(const Bytes& frame, const Rect& expected, PixelView dst, bool inFront);
 
 // The frame as a dense partial image over its region (inactive pixels transparent).
 PartialImage decodeSparse(const Bytes& frame);

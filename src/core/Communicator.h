@@ -74,6 +74,9 @@ class Communicator {
   // message, a send or a collective since construction: the CPU time of waiting, which the
   // stats take out of the compositing CPU seconds. 0 where waits do not spin.
   double spunSeconds() const { return spunSeconds_; }
+  // Seconds this rank has spent in recv() after its message had arrived (taking it off the
+  // wire: MPI's copy), since construction; the cost ledger times receives with it.
+  double recvWorkSeconds() const { return recvWorkSeconds_; }
   // The MPI_Comm this communicator wraps (a pointer to it), or null when it is not MPI: the
   // read stage hands it to MPI-IO and parallel HDF5 without core depending on MPI.
   virtual const void* mpiComm() const { return nullptr; }
@@ -81,6 +84,7 @@ class Communicator {
  protected:
   uint64_t bytesSent_ = 0;
   double spunSeconds_ = 0;
+  double recvWorkSeconds_ = 0;
 };
 
 class SingleProcess final : public Communicator {

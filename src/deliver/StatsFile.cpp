@@ -86,6 +86,7 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["cost_s_per_pixel"] = s.costSecondsPerPixel;
   j["cost_s_per_pixel_copied"] = s.costSecondsPerPixelCopied;
   j["composite_predicted_s"] = s.compositePredicted;
+  j["composite_predicted_s_median"] = s.compositePredictedMedian;
   j["composite_bytes_sent_max"] = s.compositeBytesSentMax;
   j["composite_bytes_sent_total"] = s.compositeBytesSentTotal;
   j["peak_rss_bytes_max"] = s.peakRssMax;

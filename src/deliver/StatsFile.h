@@ -30,6 +30,8 @@ struct RunStats {
   // Its median over frames: the first frames after the first still fault in the pages of
   // buffers that grow to their largest extent (19-36 ms against 5-8 ms later at P = 2).
   double compositeCpuMaxMedian = 0;
+  // The cost model's prediction of that work (the busiest rank's), the median over frames.
+  double compositePredictedMedian = 0;
   // The cost model (CostModel.h) with the costs measured at start-up, and its prediction of the
   // compositing of the compositor that ran (mean over frames); all 0 with one rank.
   double costAlpha = 0, costBytesPerSecond = 0, costSecondsPerPixel = 0, compositePredicted = 0;

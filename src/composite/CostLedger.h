@@ -1,0 +1,53 @@
+// The executor's operations as they ran: per operation its kind, the counts the cost model
+// charges it by (pixels, bytes) and its seconds, for calibrating the model's unit costs from
+// the frames themselves (CostModel.h, calibrateCosts).
+#pragma once
+#include <vector>
+
+#include "core/Clock.h"
+
+namespace br {
+
+// encode: n = the region's pixels (scanned twice), m = active pixels written;
+// blend: n = active pixels blended, m = the frame's runs; copy, clear, scan: n = pixels;
+// send: n = bytes handed to the communicator; recv: n = bytes taken from it (its wait excluded);
+// local blend: n = pixels of a brick's partial blended into the rank's fragment.
+enum class CostOp : int { Encode, Blend, Copy, Clear, Send, Recv, Scan, LocalBlend, Count };
+constexpr int kCostOps = int(CostOp::Count);
+
+struct OpSample {
+  CostOp op;
+  double n = 0, m = 0, seconds = 0;
+};
+
+// One rank's samples of one frame. Not shared between threads: the rank's compositing thread
+// fills it.
+struct CostLedger {
+  std::vector<OpSample> samples;
+  void clear() { samples.clear(); }
+  void add(CostOp op, double n, double m, double seconds) {
+    samples.push_back({op, n, m, seconds});
+  }
+};
+
+// Times one operation into `ledger` (when not null) with the monotonic clock.
+inline double threadCpuNow() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+class OpTimer {
+ public:
+  explicit OpTimer(CostLedger* l) : ledger_(l) {
+    if (ledger_) t0_ = threadCpuNow();
+  }
+  void done(CostOp op, double n, double m = 0) {
+    if (ledger_) ledger_->add(op, n, m, threadCpuNow() - t0_);
+  }
+
+ private:
+  CostLedger* ledger_;
+  double t0_ = 0;
+};
+
+}  // namespace br
