@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The cost model of docs/perf.md (issue 11) against measurement, as one table: a plain MPI
-# ping-pong (alpha, beta) beside the alpha and beta auto's start-up measured in every run, then
+# ping-pong (alpha, beta; at each P, as the runs' link is) beside the alpha and beta measured at
+# start-up in every run, the simulator (`brickray simulate --calibration` on the run's stats)
+# beside the model, then
 # for every compositor at P = 2, 3, 4 (ML 256^3, 1024x933, one thread a rank, spread bricks) the
 # compositing measured against the model's prediction, and auto's pick against the fastest.
 #
@@ -23,33 +25,48 @@ export OMPI_MCA_rmaps_base_oversubscribe=1
 run=(mpirun --oversubscribe --allow-run-as-root -np)
 cores=$(nproc)
 echo "# $cores cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1 /proc/loadavg) at the start, $(date -u +%F)"
-"${run[@]}" 2 "$bd/bench/brickray_mpi_pingpong" 50 >"$out/pingpong.txt"
 for p in ${PS:-2 3 4}; do
+  # The plain MPI ping-pong in a job of the same P and flags (ranks 0 and 1; the others wait):
+  # Open MPI yields in its waits once ranks outnumber cores, which the link then costs.
+  "${run[@]}" "$p" "$bd/bench/brickray_mpi_pingpong" 200 >"$out/pingpong-$p.txt"
   for c in ${CS:-direct-send binary-swap radix-k tree reduce auto}; do
     "${run[@]}" "$p" "$bd/brickray" bench builtin:marschner-lobb:256 --size 1024x933 --threads 1 \
       --frames "$frames" -q --force --compositor "$c" --stats "$out/$p-$c.json"
+    # The simulator on the local model, replaying the run's calibration and last layout.
+    if [ "$c" != auto ]; then
+      "$bd/brickray" simulate --ranks "$p" --image 1024x933 --compositor "$c" --network \
+        bench/networks/local.json --calibration "$out/$p-$c.json" --json >"$out/$p-$c.sim"
+    fi
   done
 done
 echo "load $(cut -d' ' -f1 /proc/loadavg) at the end"
 python3 - "$out" "$cores" <<'PY'
 import glob, json, os, sys
 out, cores = sys.argv[1], int(sys.argv[2])
-ping = {}
-for line in open(os.path.join(out, "pingpong.txt")):
-    f = line.split()
-    if f and f[0].isdigit():
-        ping[int(f[0])] = (float(f[1]), float(f[2]))  # plain MPI: one-way s, B/s
-alpha_mpi, beta_mpi = ping[8][0], ping[1 << 20][1]
+ping = {}  # by P: plain MPI's least one-way time at 8 B and bandwidth at 1 MiB
+for path in glob.glob(os.path.join(out, "pingpong-*.txt")):
+    p = int(os.path.basename(path)[9:-4])
+    rows = {}
+    for line in open(path):
+        f = line.split()
+        if f and f[0].isdigit():
+            rows[int(f[0])] = (float(f[7]), float(f[8]))  # least one-way s, least B/s
+    ping[p] = (rows[8][0], rows[1 << 20][1])
 runs = {}
 for path in glob.glob(os.path.join(out, "*-*.json")):
     p, c = os.path.basename(path)[:-5].split("-", 1)
     runs[(int(p), c)] = json.load(open(path))
-print(f"\nping-pong (plain MPI, 2 ranks): alpha {alpha_mpi * 1e6:.2f} us (8 B), "
-      f"beta {beta_mpi / 1e9:.2f} GB/s (1 MiB)\n")
+sims = {}
+for path in glob.glob(os.path.join(out, "*-*.sim")):
+    p, c = os.path.basename(path)[:-4].split("-", 1)
+    sims[(int(p), c)] = json.load(open(path))["seconds"]
+print("\nping-pong (plain MPI, ranks 0 and 1 of a P-rank job, least of 200 round trips): " +
+      ", ".join(f"P = {p}: alpha {a * 1e6:.2f} us (8 B), beta {b / 1e9:.2f} GB/s (1 MiB)"
+                for p, (a, b) in sorted(ping.items())) + "\n")
 print("| P | cores | compositor | wall ms | CPU ms | predicted ms | predicted / CPU | within 20% "
-      "| alpha us (x MPI) | beta GB/s (x MPI) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
-met = total = 0
+      "| simulated ms | simulated / CPU | alpha us (x MPI) | beta GB/s (x MPI) |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+met = total = sim_met = sim_total = 0
 ab_ok = ab_total = 0
 for (p, c) in sorted(runs, key=lambda k: (k[0], k[1] == "auto", k[1])):
     j = runs[(p, c)]
@@ -58,15 +75,25 @@ for (p, c) in sorted(runs, key=lambda k: (k[0], k[1] == "auto", k[1])):
     ok = abs(ratio - 1) <= 0.2
     met, total = met + ok, total + 1
     a, b = j["cost_alpha_s"], j["cost_bytes_per_s"]
+    alpha_mpi, beta_mpi = ping[p]
     ab = 0.5 <= a / alpha_mpi <= 2 and 0.5 <= b / beta_mpi <= 2
     ab_ok, ab_total = ab_ok + ab, ab_total + 1
     name = c if c != "auto" else "auto > " + j["compositor"]
     over = f"{cores} (over)" if p > cores else str(cores)
+    sim = sims.get((p, c))
+    sim_cell = ""
+    if sim is not None and cpu > 0:
+        sim_ok = abs(sim / cpu - 1) <= 0.2
+        sim_met, sim_total = sim_met + sim_ok, sim_total + 1
+        sim_cell = f"{sim * 1e3:.2f} | {sim / cpu:.2f} {'met' if sim_ok else 'NOT'}"
+    else:
+        sim_cell = " | "
     print(f"| {p} | {over} | {name} | {wall * 1e3:.2f} | {cpu * 1e3:.2f} | {pred * 1e3:.2f} | "
-          f"{ratio:.2f} | {'met' if ok else 'NOT'} | {a * 1e6:.2f} ({a / alpha_mpi:.2f}x) | "
+          f"{ratio:.2f} | {'met' if ok else 'NOT'} | {sim_cell} | {a * 1e6:.2f} ({a / alpha_mpi:.2f}x) | "
           f"{b / 1e9:.2f} ({b / beta_mpi:.2f}x) |")
-print(f"\npredicted within 20% of measured CPU: {met} of {total}; "
-      f"alpha and beta within 2x of the ping-pong: {ab_ok} of {ab_total} runs\n")
+print(f"\npredicted within 20% of measured CPU: {met} of {total}; simulated within 20%: "
+      f"{sim_met} of {sim_total}; alpha and beta within 2x of the ping-pong: {ab_ok} of "
+      f"{ab_total} runs\n")
 print("| P | auto picked | its CPU ms | fastest | its CPU ms | auto / fastest | within 10% |")
 print("|---|---|---|---|---|---|---|")
 for p in sorted({k[0] for k in runs}):

@@ -291,6 +291,7 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
     // The model's time for this rank's clearing and blending here, at the costs it predicted
     // the compositor's part with (summarizeFrame keeps the largest over ranks).
     f.report.predictedSeconds += local.seconds(f.report.costs);
+    f.localOps = local;
   }
   f.times.total = secondsSince(tFrame);
   f.times.renderMax = spread[0], f.times.renderMin = -spread[1];

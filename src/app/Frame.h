@@ -87,6 +87,7 @@ struct Frame {
   std::vector<PartialImage> partials;   // one per brick, kept to reuse their buffers
   std::vector<PartialImage> fragments;  // this rank's runs of several bricks, composited locally
   CompositeReport report;               // what the compositor did
+  OpCounts localOps;  // this rank's compositing work before the compositor (the cost model's)
   double bytesSent = 0, bytesSentMax = 0, bytesSentTotal = 0;  // compositing traffic
   StageTimes times;
   uint64_t samples = 0;

@@ -258,6 +258,28 @@ struct Session {
 };
 
 // Fills the figures every run reports; collective (memory is max and sum over ranks).
+// Collective: the cost model's calibration after the last frame (RunStats::costOps ...): the
+// costs and layout every rank shares, and each rank's local work (an exact sum: each rank
+// fills its own slots).
+void calibrationStats(RunStats& r, const Frame& f, Communicator& comm) {
+  const CompositeReport& c = f.report;
+  for (int k = 0; k < kCostOps; ++k) {
+    r.costOpNames.push_back(costOpName(CostOp(k)));
+    r.costOps.insert(r.costOps.end(),
+                     {c.costs.op[k].fixed, c.costs.op[k].perN, c.costs.op[k].perM});
+  }
+  r.layoutOwners = c.owners;
+  for (const Rect& q : c.layout.rects)
+    r.layoutRects.insert(r.layoutRects.end(), {q.x0, q.y0, q.x1, q.y1});
+  r.layoutActive = c.layout.active;
+  r.localOps.assign(size_t(comm.size()) * kCostOps * 3, 0.0);
+  for (int k = 0; k < kCostOps; ++k) {
+    double* o = r.localOps.data() + (size_t(comm.rank()) * kCostOps + size_t(k)) * 3;
+    o[0] = f.localOps.calls[k], o[1] = f.localOps.n[k], o[2] = f.localOps.m[k];
+  }
+  comm.allreduceSum(r.localOps.data(), int(r.localOps.size()));
+}
+
 void finishStats(RunStats& r, Session& ss) {
   r.ranks = ss.comm.size();
   r.threadsPerRank = ss.threadsRunning;
@@ -359,6 +381,7 @@ int runBench(Options& o, Communicator& comm) {
   setStages(r, sum, last, n);
   // Per frame: the busiest rank's bytes (max over frames) and all ranks' bytes (mean).
   r.compositeBytesSentMax = sentMax, r.compositeBytesSentTotal = sentTotal / n;
+  if (ss.compositor && comm.size() > 1) calibrationStats(r, f, comm);
   finishStats(r, ss);
   if (!o.stats.empty()) onRoot(comm, [&] { writeStats(r, o.stats, o.force); });
   if (!o.quiet && comm.rank() == 0) {

@@ -2,11 +2,14 @@
 // compositors use, simulates it and prints it.
 #include "app/Simulate.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
 #include "composite/Compositor.h"
+#include "composite/ScheduleRunner.h"
 #include "composite/Simulator.h"
 #include "core/Error.h"
 
@@ -82,6 +85,52 @@ void printJson(const SimulateArgs& a, const NetworkModel& net, const Simulation&
   out << j.dump(2) << "\n";
 }
 
+// The calibration in a stats file (StatsFile.cpp's cost_ops and cost_layout). The layout is
+// used only where the run had `ranks` ranks and a w x h image; *f becomes its active fraction.
+Calibration loadCalibration(const std::string& path, int ranks, int w, int h, double* f) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot read the calibration file " + path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("cost_ops") || !j["cost_ops"].is_object())
+    throw InputError(path + " is not a brickray stats file with cost_ops (a bench run's --stats, " +
+                     "more than one rank)");
+  Calibration cal;
+  try {
+    for (int k = 0; k < kCostOps; ++k) {
+      const auto& v = j["cost_ops"].at(costOpName(CostOp(k)));
+      cal.costs.op[k] = {v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>()};
+    }
+    const auto& L = j.at("cost_layout");
+    const std::vector<int> owners = L.at("owners").get<std::vector<int>>();
+    const std::vector<int> rects = L.at("rects").get<std::vector<int>>();
+    const std::vector<double> active = L.at("active").get<std::vector<double>>();
+    const std::vector<double> local = L.at("local_ops").get<std::vector<double>>();
+    const std::vector<int> image = j.at("image").get<std::vector<int>>();
+    const int runRanks = owners.empty() ? 0 : *std::max_element(owners.begin(), owners.end()) + 1;
+    if (runRanks == ranks && image.size() == 2 && image[0] == w && image[1] == h &&
+        rects.size() == 4 * owners.size() && active.size() == owners.size()) {
+      cal.owners = owners;
+      for (size_t p = 0; p < owners.size(); ++p)
+        cal.layout.rects.push_back(
+            {rects[4 * p], rects[4 * p + 1], rects[4 * p + 2], rects[4 * p + 3]});
+      cal.layout.active = active;
+      *f = activeFraction(cal.layout, w, h);
+      if (local.size() == size_t(ranks) * kCostOps * 3)
+        for (int r = 0; r < ranks; ++r) {
+          OpCounts o;
+          for (int k = 0; k < kCostOps; ++k) {
+            const double* v = local.data() + (size_t(r) * kCostOps + size_t(k)) * 3;
+            o.calls[k] = v[0], o.n[k] = v[1], o.m[k] = v[2];
+          }
+          cal.local.push_back(o);
+        }
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": " + e.what());
+  }
+  return cal;
+}
+
 }  // namespace
 
 int runSimulate(const SimulateArgs& a, std::ostream& out) {
@@ -94,7 +143,19 @@ int runSimulate(const SimulateArgs& a, std::ostream& out) {
   imageSize(a.image, w, h);
   const ScheduleEntry& entry = entryNamed(a.compositor);
   const NetworkModel net = loadNetwork(a.network);
-  const Simulation sim = simulateSchedule(entry.build(a.ranks, w, h, 0), net, a.active);
+  Simulation sim;
+  if (a.calibration.empty()) {
+    sim = simulateSchedule(entry.build(a.ranks, w, h, 0), net, a.active);
+  } else {
+    double f = a.active;
+    const Calibration cal = loadCalibration(a.calibration, a.ranks, w, h, &f);
+    // With the run's layout the schedule runs over its positions (fragments), rooted where
+    // rank 0 sits, as the compositor ran it.
+    const int positions = cal.owners.empty() ? a.ranks : int(cal.owners.size());
+    const int rank0 = cal.owners.empty() ? 0 : firstPositionsOf(cal.owners, a.ranks)[0];
+    const int root = entry.usesRank0Position ? rank0 : 0;
+    sim = simulateCalibrated(entry.build(positions, w, h, root), net, cal, f, rank0);
+  }
   if (a.json)
     printJson(a, net, sim, out);
   else

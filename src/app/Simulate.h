@@ -12,6 +12,7 @@ struct SimulateArgs {
   std::string compositor;
   double active = 1;
   std::string network = "local";
+  std::string calibration;  // a stats JSON (cost_ops, cost_layout): the calibrated replay
   bool json = false;
 };
 

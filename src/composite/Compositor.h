@@ -18,6 +18,10 @@ struct CompositeReport {
   CommCosts costs;        // what the prediction used: measured on the first call, then calibrated
                           // on the frames before this one (the same on every rank)
   double predictedSeconds = 0;  // the cost model's CPU seconds of this rank's compositing
+  // What the prediction replayed (the same on every rank), for the stats' calibration block
+  // that `brickray simulate --calibration` replays again.
+  std::vector<int> owners;
+  PartialsLayout layout;
 };
 
 class Compositor {

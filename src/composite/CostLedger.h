@@ -14,6 +14,12 @@ namespace br {
 // local blend: n = pixels of a brick's partial blended into the rank's fragment.
 enum class CostOp : int { Encode, Blend, Copy, Clear, Send, Recv, Scan, LocalBlend, Count };
 constexpr int kCostOps = int(CostOp::Count);
+// The kinds' names in the stats (cost_ops) and in `brickray simulate --calibration`.
+inline const char* costOpName(CostOp k) {
+  static const char* const names[kCostOps] = {"encode", "blend", "copy", "clear",
+                                              "send",   "recv",  "scan", "local_blend"};
+  return names[int(k)];
+}
 
 struct OpSample {
   CostOp op;

@@ -40,7 +40,12 @@ CompositeReport ScheduledCompositor::run(Communicator& comm,
   scan.add(CostOp::Scan, scannedPixels(layout, owners, comm.rank()));
   const std::vector<double> work = predictRankSeconds(
       s, *costs_, activeFraction(layout, width, height), rank0, &owners, &layout);
-  CompositeReport report{name(), "", *costs_, scan.seconds(*costs_) + work[size_t(comm.rank())]};
+  CompositeReport report;
+  report.algorithm = name();
+  report.costs = *costs_;
+  report.predictedSeconds = scan.seconds(*costs_) + work[size_t(comm.rank())];
+  report.owners = owners;
+  report.layout = layout;
   runSchedule(comm, s, mine, owners, layout.rects, out, &buffers_, &calibration_->ledger());
   calibration_->update(comm, *costs_);
   return report;

@@ -155,4 +155,89 @@ Simulation simulateSchedule(const Schedule& s, const NetworkModel& m, double f) 
   return sim;
 }
 
+Simulation simulateCalibrated(const Schedule& s, const NetworkModel& m, const Calibration& cal,
+                              double f, int rank0Position) {
+  const bool fragments = !cal.owners.empty();
+  if (fragments) BR_CHECK_EQ(cal.owners.size(), size_t(s.ranks));
+  const Replay replay = replaySchedule(s, f, rank0Position, fragments ? &cal.owners : nullptr,
+                                       fragments ? &cal.layout : nullptr);
+  const size_t R = size_t(replay.ranks);
+  const NetworkRoutes routes(m, int(R));
+  Simulation sim;
+  std::vector<double> busy(R, 0.0);  // each rank's seconds so far
+  auto blendOf = [&](const OpCounts& o) {
+    OpCounts b;
+    for (CostOp k : {CostOp::Blend, CostOp::LocalBlend})
+      b.calls[int(k)] = o.calls[int(k)], b.n[int(k)] = o.n[int(k)], b.m[int(k)] = o.m[int(k)];
+    return b.seconds(cal.costs);
+  };
+  // The work before the schedule: the local counts of the run, and the active-pixel scan.
+  {
+    SimulatedRound local;
+    local.label = "local";
+    for (size_t r = 0; r < R; ++r) {
+      OpCounts o;
+      if (r < cal.local.size()) o.add(cal.local[r]);
+      if (fragments) o.add(CostOp::Scan, scannedPixels(cal.layout, cal.owners, int(r)));
+      const double t = o.seconds(cal.costs);
+      busy[r] += t;
+      local.seconds = std::max(local.seconds, t);
+      local.blendSeconds = std::max(local.blendSeconds, blendOf(o));
+      local.copySeconds = std::max(local.copySeconds, t - blendOf(o));
+    }
+    sim.rounds.push_back(local);
+  }
+  for (size_t i = 0; i < replay.rounds.size(); ++i) {
+    SimulatedRound round;
+    round.label = i + 1 < replay.rounds.size() ? std::to_string(i) : "gather";
+    std::vector<double> in(R, 0.0), out(R, 0.0), mIn(R, 0.0), mOut(R, 0.0), link(R, 0.0);
+    std::vector<int> hops(R, 0);
+    std::vector<double> load(size_t(routes.linkCount()), 0.0);
+    for (const ReplayMessage& msg : replay.messages[i]) {
+      out[size_t(msg.from)] += msg.bytes, in[size_t(msg.to)] += msg.bytes;
+      mOut[size_t(msg.from)] += 1, mIn[size_t(msg.to)] += 1;
+      const Route rt = routes.route(msg.from, msg.to);
+      hops[size_t(msg.from)] = std::max(hops[size_t(msg.from)], rt.hops);
+      hops[size_t(msg.to)] = std::max(hops[size_t(msg.to)], rt.hops);
+      for (int l = 0; l < rt.links; ++l) load[size_t(rt.link[l])] += msg.bytes;
+      round.messages += 1, round.bytes += msg.bytes;
+    }
+    for (const ReplayMessage& msg : replay.messages[i]) {
+      const Route rt = routes.route(msg.from, msg.to);
+      double t = 0;
+      for (int l = 0; l < rt.links; ++l)
+        t = std::max(t, load[size_t(rt.link[l])] / routes.linkBytesPerSecond(rt.link[l]));
+      link[size_t(msg.from)] = std::max(link[size_t(msg.from)], t);
+      link[size_t(msg.to)] = std::max(link[size_t(msg.to)], t);
+    }
+    double free = 0;
+    for (size_t r = 0; r < R; ++r) {
+      const double work = replay.rounds[i][r].seconds(cal.costs);
+      const double bytes = std::max(in[r], out[r]);
+      const double wire = m.bytesPerSecond > 0 ? bytes / m.bytesPerSecond : 0;
+      const double wait = m.alpha * std::max(mIn[r], mOut[r]) + m.hopLatency * hops[r];
+      const double t = work + wait + std::max(0.0, link[r] - wire);
+      busy[r] += t;
+      free = std::max(free, work + wait);
+      round.seconds = std::max(round.seconds, t);
+      round.maxRankBytes = std::max(round.maxRankBytes, bytes);
+      round.wireSeconds = std::max(round.wireSeconds, wire);
+      const double blend = blendOf(replay.rounds[i][r]);
+      round.blendSeconds = std::max(round.blendSeconds, blend);
+      round.copySeconds = std::max(round.copySeconds, work - blend);
+    }
+    if (free > 0) round.stretch = round.seconds / free;
+    for (size_t l = 0; l < load.size(); ++l) {
+      if (load[l] == 0) continue;
+      const double t = load[l] / routes.linkBytesPerSecond(int64_t(l));
+      if (t > round.linkSeconds)
+        round.linkSeconds = t, round.busiestLink = routes.linkName(int64_t(l));
+    }
+    sim.bytes += round.bytes, sim.messages += round.messages;
+    sim.rounds.push_back(std::move(round));
+  }
+  sim.seconds = busy.empty() ? 0.0 : *std::max_element(busy.begin(), busy.end());
+  return sim;
+}
+
 }  // namespace br

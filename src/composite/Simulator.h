@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "composite/CostModel.h"
 #include "composite/Network.h"
 #include "composite/Schedule.h"
 
@@ -46,5 +47,27 @@ struct Simulation {
 // rank's copy of its partial into the image it composites and rank 0's clearing of the output:
 // mu * (1/2 + f) * width * height (the partial's pixels estimated as the active ones).
 Simulation simulateSchedule(const Schedule& s, const NetworkModel& m, double activeFraction);
+
+// What a local run calibrated (its stats' cost_ops and cost_layout): the cost model's unit
+// costs, and the layout of its last frame (positions' ranks, rectangles, active pixels) with
+// each rank's work before the compositor.
+struct Calibration {
+  CommCosts costs;
+  std::vector<int> owners;      // empty: one position a rank, every rectangle the whole image
+  PartialsLayout layout;        // with owners
+  std::vector<OpCounts> local;  // by rank (may be empty)
+};
+
+// The calibrated simulation: the cost model's own replay (replaySchedule, CostModel.h) of `s`
+// at c's unit costs, the work of each rank in each round as the model charges it, plus where
+// it waits on the network: alpha * max(m_in, m_out) + hopLatency * (most hops), and where a
+// shared link its messages cross delivers their load later than the rank's own bandwidth
+// would, that difference (contention). Ranks are nodes; without owners rank r is position r.
+// A first round "local" is each rank's work before the compositor (cal.local) and its scan of
+// its partials. A round's seconds are its slowest rank's; the total is the busiest rank's sum
+// over the rounds, which is what the model predicts (composite_predicted_s) when the network
+// adds nothing.
+Simulation simulateCalibrated(const Schedule& s, const NetworkModel& m, const Calibration& cal,
+                              double activeFraction, int rank0Position);
 
 }  // namespace br

@@ -87,6 +87,16 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["cost_s_per_pixel_copied"] = s.costSecondsPerPixelCopied;
   j["composite_predicted_s"] = s.compositePredicted;
   j["composite_predicted_s_median"] = s.compositePredictedMedian;
+  if (!s.costOpNames.empty()) {
+    nlohmann::json ops = nlohmann::json::object();
+    for (size_t k = 0; k < s.costOpNames.size(); ++k)
+      ops[s.costOpNames[k]] = {s.costOps[3 * k], s.costOps[3 * k + 1], s.costOps[3 * k + 2]};
+    j["cost_ops"] = ops;
+    j["cost_layout"] = {{"owners", s.layoutOwners},
+                        {"rects", s.layoutRects},
+                        {"active", s.layoutActive},
+                        {"local_ops", s.localOps}};
+  }
   j["composite_bytes_sent_max"] = s.compositeBytesSentMax;
   j["composite_bytes_sent_total"] = s.compositeBytesSentTotal;
   j["peak_rss_bytes_max"] = s.peakRssMax;

@@ -39,6 +39,14 @@ struct RunStats {
   double compositeBytesSentMax = 0, compositeBytesSentTotal = 0;
   double peakRssMax = 0, peakRssSum = 0;
   std::vector<double> frameSeconds;  // every timed frame, for whoever wants the distribution
+  // The cost model's calibration after the last frame, for `brickray simulate --calibration`:
+  // per kind of operation (costOpNames) fixed, per n, per m seconds; the last frame's layout
+  // (per position its rank, rectangle x0 y0 x1 y1 and active pixels) and per rank the counts
+  // (calls, n, m per kind) of its work before the compositor. Empty with one rank.
+  std::vector<std::string> costOpNames;
+  std::vector<double> costOps;
+  std::vector<int> layoutOwners, layoutRects;
+  std::vector<double> layoutActive, localOps;
 };
 
 // Throws OutputError when the stats file could not be written (a folder, a missing folder, a

@@ -141,6 +141,45 @@ TEST(Simulator, CrossGroupTrafficContendsOnADragonfly) {
             1.5 * simulateSchedule(s, dragonfly(8), 1.0).seconds);
 }
 
+// With a calibration the simulator replays the cost model's own operations: on a network that
+// adds no latency and no contention its total is the model's prediction for the busiest rank
+// plus that rank's work before the compositor, for the fragments of a run's layout too.
+TEST(Simulator, CalibratedReplayIsTheCostModels) {
+  NetworkModel m;
+  m.topology = Topology::SharedMemory;
+  m.bytesPerSecond = 1e10, m.memoryBytesPerSecond = 1e30;  // no contention
+  Calibration cal;
+  cal.costs.op[int(CostOp::Encode)] = {1e-6, 2e-9, 1e-9};
+  cal.costs.op[int(CostOp::Recv)] = {5e-6, 1e-10, 0};
+  cal.costs.op[int(CostOp::Blend)] = {0, 1.5e-9, 0};
+  cal.costs.op[int(CostOp::Copy)] = {2e-6, 0.5e-9, 0};
+  cal.costs.op[int(CostOp::Clear)] = {0, 0.8e-9, 0};
+  cal.costs.op[int(CostOp::Scan)] = {0, 0.3e-9, 0};
+  for (const std::string& name : scheduledAlgorithms()) {
+    const Schedule s = scheduleByName(name, 4, 200, 100, 0);
+    const Simulation sim = simulateCalibrated(s, m, cal, 0.3, 0);
+    EXPECT_NEAR(sim.seconds, predictSeconds(s, cal.costs, 0.3, 0), 1e-15) << name;
+  }
+  // Four positions on two ranks, with rectangles and each rank's local work.
+  cal.owners = {1, 0, 0, 1};
+  cal.layout = {{{0, 0, 120, 100}, {50, 0, 200, 80}, {0, 10, 200, 100}, {30, 30, 90, 90}},
+                {6000, 9000, 4000, 1800}};
+  cal.local.resize(2);
+  cal.local[0].add(CostOp::Clear, 200 * 100);
+  cal.local[1].add(CostOp::Clear, 5000);
+  const Schedule s = binarySwapSchedule(4, 200, 100);
+  const Simulation sim = simulateCalibrated(s, m, cal, 0.5, 1);
+  const std::vector<double> work =
+      predictRankSeconds(s, cal.costs, 0.5, 1, &cal.owners, &cal.layout);
+  double expect = 0;
+  for (int r = 0; r < 2; ++r)
+    expect = std::max(expect, work[size_t(r)] + cal.local[size_t(r)].seconds(cal.costs) +
+                                  0.3e-9 * scannedPixels(cal.layout, cal.owners, r));
+  EXPECT_NEAR(sim.seconds, expect, 1e-15);
+  EXPECT_EQ(sim.rounds.front().label, "local");
+  EXPECT_EQ(sim.rounds.back().label, "gather");
+}
+
 TEST(Simulator, NetworkFilesNameTheirFault) {
   auto fault = [](const std::string& text) {
     try {
