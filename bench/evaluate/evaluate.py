@@ -156,9 +156,11 @@ def pingpong(build, reps, out):
     return res
 
 
-def simulate(exe, ranks, image, compositor, active, network):
+def simulate(exe, ranks, image, compositor, active, network, calibration=None):
     cmd = [exe, "simulate", "--ranks", str(ranks), "--image", image, "--compositor", compositor,
            "--active", f"{active:.6g}", "--network", network, "--json"]
+    if calibration:  # a run's stats: the cost model's replay at its calibrated costs and layout
+        cmd += ["--calibration", calibration]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)}: {r.stderr.strip()}")
@@ -232,8 +234,14 @@ def simulations(exe, p, entries, out_dir, nets_dir, progress):
     local = os.path.join(out_dir, "local-calibrated.json")
     measured_costs(exe, image, entries, out_dir, local)
     f = active_fractions(entries, out_dir)
-    sims["local"] = {c: {P: simulate(exe, P, image, c, f[P], local) for P in sorted(f)}
-                     for c in COMPOSITORS}
+    stats = {}
+    for e in entries:
+        if e["group"] == "compositors" and e["status"] == "ok":
+            path = os.path.join(out_dir, e["stats"])
+            if "cost_ops" in json.load(open(path)):
+                stats[(e["ranks"], e["name"].split(" ", 1)[1])] = path
+    sims["local"] = {c: {P: simulate(exe, P, image, c, f[P], local, stats.get((P, c)))
+                         for P in sorted(f)} for c in COMPOSITORS}
     sims["local_active"] = f
     progress.say("simulated the local model at the measured P")
     with open(os.path.join(out_dir, "runs", "simulate.json"), "w") as fh:

@@ -19,9 +19,9 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-// Ranks 2i and 2i+1 ping-pong, ONE PAIR AT A TIME while every other rank waits in a collective
-// (it sleeps there after its first millisecond), so that where ranks outnumber cores (P = 3, 4
-// on 2) the pair has the cores to itself; each rank times its own side. Every message is
+// Ranks 2i and 2i+1 (i < 4) ping-pong, ONE PAIR AT A TIME while every other rank waits in a
+// collective (it sleeps there after its first millisecond), so that where ranks outnumber cores
+// (P = 3, 4 on 2) the pair has the cores to itself; each rank times its own side. Every message is
 // answered before the next is sent, and send() never blocks, so the pair cannot deadlock. Each
 // figure is the MINIMUM over the single round trips of at least 3 ms of ping-pong (and at least
 // 50 small and 20 large ones): a round trip is never faster than the link allows, and one that
@@ -62,7 +62,10 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   const double encode = perPixel([&] { frame = encodeSparse(b, b.rect, std::move(frame)); });
   const double copy = perPixel([&] { copyPixels(b, viewOf(a), a.rect); });
   v[3] = 0.5 * (encode + copy);
-  for (int pair = 0; 2 * pair + 1 < comm.size(); ++pair) {
+  // At most the first kPairs pairs, one after the other: more would make start-up linear in P
+  // (6 ms a pair) for pairs that, two neighbours each, share the first ones' kind of link.
+  constexpr int kPairs = 4;
+  for (int pair = 0; pair < kPairs && 2 * pair + 1 < comm.size(); ++pair) {
     double none = 0;
     if (r / 2 == pair) {
       auto oneWay = [&](size_t bytes, int reps) {
