@@ -149,23 +149,26 @@ TEST(Kernel, SkippingSavesSamplesAndKeepsEveryBit) {
   }
 }
 
-// Two packets interleaved per loop iteration compute each lane's operations in the same order as
-// one packet: the same image bit for bit, every type and mode.
-TEST(Kernel, InterleavedPacketsEqualOnePacket) {
+// A kernel setting that must not change a value: the shells volume (float32 and uint8) in
+// three modes (raw, shaded, jittered or with termination), rendered with `a` and with `b` applied
+// to the settings, gives the same image bit for bit and the same sample count.
+void expectSettingChangesNothing(Centering c, bool jitterMode,
+                                 const std::function<void(RenderSettings&)>& a,
+                                 const std::function<void(RenderSettings&)>& b) {
   const Vec3i n{40, 44, 38};
   for (ScalarType t : {ScalarType::Float32, ScalarType::UInt8}) {
     const double top = t == ScalarType::UInt8 ? 255 : 1;
-    const OneBrick s = makeBrick(n, Centering::Nodal, t, [&](int64_t x, int64_t y, int64_t z) {
-      return top * shells(x, y, z, n);
-    });
+    const OneBrick s = makeBrick(
+        n, c, t, [&](int64_t x, int64_t y, int64_t z) { return top * shells(x, y, z, n); });
     for (int mode = 0; mode < 3; ++mode) {
       Shot shot;
       shot.rs.shade = mode == 1;
-      shot.rs.jitter = mode == 2;
+      shot.rs.jitter = jitterMode && mode == 2;
       shot.rs.ert = mode == 0 ? 1.0 : 0.99;
       shot.azimuth = -40 + 30 * mode;
+      a(shot.rs);
       Result one = render(s, shot);
-      shot.rs.packets = 2;
+      b(shot.rs);
       Result two = render(s, shot);
       ASSERT_GT(maxAlpha(one.image), 0.2);
       const Comparison cmp = compare(one.image, two.image);
@@ -175,30 +178,19 @@ TEST(Kernel, InterleavedPacketsEqualOnePacket) {
   }
 }
 
+// Two packets interleaved per loop iteration compute each lane's operations in the same order as
+// one packet: the same image bit for bit, every type and mode.
+TEST(Kernel, InterleavedPacketsEqualOnePacket) {
+  expectSettingChangesNothing(
+      Centering::Nodal, true, [](RenderSettings&) {}, [](RenderSettings& r) { r.packets = 2; });
+}
+
 // Software prefetch (forced on: by default only bricks of 512 MiB and more take it) touches no
 // value the kernel computes with: the same image bit for bit, raw, shaded and with termination.
 TEST(Kernel, PrefetchChangesNothing) {
-  const Vec3i n{40, 44, 38};
-  for (ScalarType t : {ScalarType::Float32, ScalarType::UInt8}) {
-    const double top = t == ScalarType::UInt8 ? 255 : 1;
-    const OneBrick s = makeBrick(n, Centering::Zonal, t, [&](int64_t x, int64_t y, int64_t z) {
-      return top * shells(x, y, z, n);
-    });
-    for (int mode = 0; mode < 3; ++mode) {
-      Shot shot;
-      shot.rs.shade = mode == 1;
-      shot.rs.ert = mode == 0 ? 1.0 : 0.99;
-      shot.azimuth = -40 + 30 * mode;
-      shot.rs.prefetch = 0;
-      Result off = render(s, shot);
-      shot.rs.prefetch = 1;
-      Result on = render(s, shot);
-      ASSERT_GT(maxAlpha(off.image), 0.2);
-      const Comparison cmp = compare(off.image, on.image);
-      EXPECT_TRUE(cmp.same) << scalarName(t) << " mode " << mode << ": up to " << cmp.maxDiff;
-      EXPECT_EQ(off.stats.samples, on.stats.samples);
-    }
-  }
+  expectSettingChangesNothing(
+      Centering::Zonal, false, [](RenderSettings& r) { r.prefetch = 0; },
+      [](RenderSettings& r) { r.prefetch = 1; });
 }
 
 // A pixel's ray is the same whichever tile marches it: tiles of odd sizes (not multiples of the
