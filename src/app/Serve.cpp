@@ -348,8 +348,7 @@ struct Delivery {
     FrameResult res;
     res.width = fr.image.width, res.height = fr.image.height, res.still = still;
     res.format = "jpeg";
-    std::vector<unsigned char>& rgb = rgb_;
-    r.threads.run([&] { finalRgb(fr.image, bg, rgb); });  // the rank's threads, its buffer
+    r.threads.run([&] { finalRgb(fr.image, bg, rgb_); });  // the rank's threads, one buffer
     // Interactive frames at quality 80; a still first as JPEG at 90 (the lowest quality a still may
     // have; at 95 it had 40% more bytes and decoded 1-3 ms slower), which the page decodes in a
     // fraction of the PNG's time, then losslessly as PNG (what /still.png serves and `render`
@@ -357,14 +356,14 @@ struct Delivery {
     // 224 rows (at most 8), encoded on the rank's threads and decoded by the page at once.
     r.threads.run([&] {
       res.bytes = std::make_shared<const std::vector<unsigned char>>(
-          jpeg.encode(rgb, res.width, res.height, still ? 90 : 80,
+          jpeg.encode(rgb_, res.width, res.height, still ? 90 : 80,
                       std::clamp(res.height / 224, 1, 8), &res.parts));
     });
     res.stats = stats(r, fr, still, rss, secondsSince(t), res.bytes->size());
     const uint64_t id = hub.frameDone(job, res);
     if (still) {
       scale.afterStill(secondsSince(cycleStart));
-      lossless.post(job, std::move(res), id, rgb);
+      lossless.post(job, std::move(res), id, rgb_);
     } else {
       scale.afterFrame(secondsSince(cycleStart));
     }

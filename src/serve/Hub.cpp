@@ -275,9 +275,8 @@ uint64_t Hub::frameDone(const HubJob& job, const FrameResult& r) {
   }
   std::unique_lock<std::mutex> lock(mutex_);
   FrameMessage f{{}, r.bytes};
-  const bool toClients = job.version >= sentVersion_;
-  uint64_t id = 0;
-  if (toClients) {
+  uint64_t id = 0;  // stays 0 for a PNG older than a frame already sent
+  if (job.version >= sentVersion_) {
     sentVersion_ = job.version;
     id = ++frameId_;
     meta["id"] = id;
@@ -307,7 +306,7 @@ uint64_t Hub::frameDone(const HubJob& job, const FrameResult& r) {
       }
   }
   lock.unlock();
-  if (server_ && toClients) server_->sendFrame(std::move(f));
+  if (server_ && id) server_->sendFrame(std::move(f));
   if (!replies.empty()) {
     auto png = shared(std::string(r.bytes->begin(), r.bytes->end()));
     for (auto& reply : replies) reply({200, "image/png", png});

@@ -69,6 +69,13 @@ double shells(int64_t x, int64_t y, int64_t z, Vec3i n) {
   return 0.55 + 0.45 * std::cos(14.0 * r);
 }
 
+// The shells as a brick of type t, over the type's range (0..1 for float32, 0..255 for uint8).
+OneBrick shellsBrick(Vec3i n, Centering c, ScalarType t) {
+  const double top = t == ScalarType::UInt8 ? 255 : 1;
+  return makeBrick(n, c, t,
+                   [&](int64_t x, int64_t y, int64_t z) { return top * shells(x, y, z, n); });
+}
+
 struct Shot {
   RenderSettings rs;
   double azimuth = 30, elevation = 20;
@@ -157,9 +164,7 @@ void expectSettingChangesNothing(Centering c, bool jitterMode,
                                  const std::function<void(RenderSettings&)>& b) {
   const Vec3i n{40, 44, 38};
   for (ScalarType t : {ScalarType::Float32, ScalarType::UInt8}) {
-    const double top = t == ScalarType::UInt8 ? 255 : 1;
-    const OneBrick s = makeBrick(
-        n, c, t, [&](int64_t x, int64_t y, int64_t z) { return top * shells(x, y, z, n); });
+    const OneBrick s = shellsBrick(n, c, t);
     for (int mode = 0; mode < 3; ++mode) {
       Shot shot;
       shot.rs.shade = mode == 1;
@@ -235,9 +240,7 @@ TEST(Kernel, SharedGradientEqualsSeparateReconstructions) {
   const Vec3i n{36, 30, 34};
   for (Centering c : {Centering::Nodal, Centering::Zonal})
     for (ScalarType t : {ScalarType::Float32, ScalarType::UInt8}) {
-      const double top = t == ScalarType::UInt8 ? 255 : 1;
-      const OneBrick s = makeBrick(
-          n, c, t, [&](int64_t x, int64_t y, int64_t z) { return top * shells(x, y, z, n); });
+      const OneBrick s = shellsBrick(n, c, t);
       for (int mode = 0; mode < 3; ++mode) {
         Shot shot;
         shot.rs.shade = true;
