@@ -15,6 +15,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <sstream>
@@ -334,7 +335,7 @@ struct Delivery {
   JpegEncoder jpeg;
   ResolutionScale scale;
   LosslessStills lossless;
-  std::vector<unsigned char> rgb_;  // every frame's 8-bit picture, in one buffer
+  std::vector<unsigned char> rgb;  // every frame's 8-bit picture, in one buffer
   Delivery(double targetMs, Hub& hub) : scale(targetMs / 1000), lossless(hub) {}
 
   // cycleStart: when rank 0 took the job from the hub.
@@ -348,22 +349,30 @@ struct Delivery {
     FrameResult res;
     res.width = fr.image.width, res.height = fr.image.height, res.still = still;
     res.format = "jpeg";
-    r.threads.run([&] { finalRgb(fr.image, bg, rgb_); });  // the rank's threads, one buffer
     // Interactive frames at quality 80; a still first as JPEG at 90 (the lowest quality a still may
     // have; at 95 it had 40% more bytes and decoded 1-3 ms slower), which the page decodes in a
     // fraction of the PNG's time, then losslessly as PNG (what /still.png serves and `render`
     // writes), which replaces it on screen. A JPEG of 448 rows or more goes in parts of at least
-    // 224 rows (at most 8), encoded on the rank's threads and decoded by the page at once.
+    // 224 rows (at most 8), each converted to 8 bits and encoded by one of the rank's threads in
+    // one pass (the rows still in its cache), and decoded by the page at once; a picture in one
+    // part is converted on all the rank's threads first.
+    const int parts = std::clamp(res.height / 224, 1, 8);
+    std::function<void(int, int)> fill;
+    if (parts > 1) {
+      rgb.resize(size_t(res.width) * size_t(res.height) * 3);  // one buffer, reused
+      fill = [&](int y, int rows) { finalRgbRows(fr.image, bg, rgb, y, rows); };
+    } else {
+      r.threads.run([&] { finalRgb(fr.image, bg, rgb); });
+    }
     r.threads.run([&] {
       res.bytes = std::make_shared<const std::vector<unsigned char>>(
-          jpeg.encode(rgb_, res.width, res.height, still ? 90 : 80,
-                      std::clamp(res.height / 224, 1, 8), &res.parts));
+          jpeg.encode(rgb, res.width, res.height, still ? 90 : 80, parts, &res.parts, fill));
     });
     res.stats = stats(r, fr, still, rss, secondsSince(t), res.bytes->size());
     const uint64_t id = hub.frameDone(job, res);
     if (still) {
       scale.afterStill(secondsSince(cycleStart));
-      lossless.post(job, std::move(res), id, rgb_);
+      lossless.post(job, std::move(res), id, rgb);
     } else {
       scale.afterFrame(secondsSince(cycleStart));
     }

@@ -265,6 +265,21 @@ std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>
   return rgb;
 }
 
+namespace {
+
+// Pixels [p0, p1) of the final RGB, as finalRgb converts them.
+void finalPixels(const Image& img, const std::array<float, 3>& background, unsigned char* rgb,
+                 size_t p0, size_t p1) {
+  for (size_t p = p0; p != p1; ++p) {
+    const float* c = img.rgba.data() + p * 4;
+    float a = std::isfinite(c[3]) ? std::clamp(c[3], 0.0f, 1.0f) : 1.0f;
+    for (int k = 0; k < 3; ++k)
+      rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
+  }
+}
+
+}  // namespace
+
 void finalRgb(const Image& img, const std::array<float, 3>& background,
               std::vector<unsigned char>& rgb) {
   // The background is applied here and nowhere else: partial and composited images stay
@@ -272,13 +287,16 @@ void finalRgb(const Image& img, const std::array<float, 3>& background,
   rgb.resize(size_t(img.width) * size_t(img.height) * 3);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, size_t(img.width) * size_t(img.height), 1 << 16),
                     [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t p = r.begin(); p != r.end(); ++p) {
-                        const float* c = img.rgba.data() + p * 4;
-                        float a = std::isfinite(c[3]) ? std::clamp(c[3], 0.0f, 1.0f) : 1.0f;
-                        for (int k = 0; k < 3; ++k)
-                          rgb[p * 3 + size_t(k)] = to8(c[k] + (1 - a) * background[size_t(k)]);
-                      }
+                      finalPixels(img, background, rgb.data(), r.begin(), r.end());
                     });
+}
+
+void finalRgbRows(const Image& img, const std::array<float, 3>& background,
+                  std::vector<unsigned char>& rgb, int y0, int rows) {
+  BR_CHECK_EQ(rgb.size(), size_t(img.width) * size_t(img.height) * 3);
+  BR_CHECK(y0 >= 0 && rows >= 0 && y0 + rows <= img.height);
+  const size_t w = size_t(img.width);
+  finalPixels(img, background, rgb.data(), size_t(y0) * w, size_t(y0 + rows) * w);
 }
 
 std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int width, int height) {

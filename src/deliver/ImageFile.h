@@ -25,6 +25,10 @@ std::vector<unsigned char> finalRgb(const Image& img, const std::array<float, 3>
 // every frame into one buffer: a fresh 2.8 MB buffer a frame is 700 pages to fault in).
 void finalRgb(const Image& img, const std::array<float, 3>& background,
               std::vector<unsigned char>& rgb);
+// Rows [y0, y0 + rows) of the same into `rgb`, already sized for the whole picture, on the
+// calling thread (brickray serve converts each JPEG part's rows just before encoding them).
+void finalRgbRows(const Image& img, const std::array<float, 3>& background,
+                  std::vector<unsigned char>& rgb, int y0, int rows);
 // That RGB as a PNG file's bytes in memory (brickray serve's stills). OutputError on failure.
 std::vector<unsigned char> pngBytes(const std::vector<unsigned char>& rgb, int width, int height);
 

@@ -1,5 +1,6 @@
 // TurboJPEG compression into buffers sized once per part size (TJFLAG_NOREALLOC), the parts on
-// oneTBB's threads, each with its own handle.
+// oneTBB's threads, each with its own handle (and, given a fill, its rows written first by the
+// task that encodes them).
 #include "deliver/JpegEncoder.h"
 
 #include <tbb/parallel_for.h>
@@ -17,9 +18,9 @@ JpegEncoder::~JpegEncoder() {
   for (void* h : handles_) tjDestroy(static_cast<tjhandle>(h));
 }
 
-const std::vector<unsigned char>& JpegEncoder::encode(const std::vector<unsigned char>& rgb,
-                                                      int width, int height, int quality, int parts,
-                                                      std::vector<JpegPart>* layout) {
+const std::vector<unsigned char>& JpegEncoder::encode(
+    const std::vector<unsigned char>& rgb, int width, int height, int quality, int parts,
+    std::vector<JpegPart>* layout, const std::function<void(int y, int rows)>& fill) {
   BR_CHECK_EQ(rgb.size(), size_t(width) * size_t(height) * 3);
   // Rows per part: a multiple of 16 (the 4:2:0 MCU), the last part takes the rest.
   parts = std::clamp(parts, 1, std::max(1, height / 16));
@@ -34,6 +35,7 @@ const std::vector<unsigned char>& JpegEncoder::encode(const std::vector<unsigned
   std::vector<int> failed(size_t(parts), 0);
   tbb::parallel_for(0, parts, [&](int k) {
     const int y0 = k * rowsPer, rows = std::min(height, y0 + rowsPer) - y0;
+    if (fill) fill(y0, rows);
     std::vector<unsigned char>& out = partOut_[size_t(k)];
     // tjBufSize is the worst case for this size and subsampling: the library never reallocates.
     out.resize(tjBufSize(width, rows, TJSAMP_420));

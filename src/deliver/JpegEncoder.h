@@ -4,6 +4,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace br {
@@ -27,10 +28,14 @@ class JpegEncoder {
   // parts in parallel on the caller's oneTBB arena. Every part but the last has a multiple of 16
   // rows, so that the 8x8 blocks and the 2x2 chroma cells lie where one JPEG of the whole
   // picture has them; parts beyond what that allows are dropped. `layout`, if given, receives
-  // each part's rows and bytes.
+  // each part's rows and bytes. `fill`, if given, first writes each part's rows of `rgb` (sized
+  // width x height x 3 by the caller): fill(y, rows) on the thread that then encodes those rows,
+  // so that a picture is converted and encoded in one pass, a part at a time, while it is in the
+  // core's cache (several parts' fills may run at once).
   const std::vector<unsigned char>& encode(const std::vector<unsigned char>& rgb, int width,
                                            int height, int quality, int parts = 1,
-                                           std::vector<JpegPart>* layout = nullptr);
+                                           std::vector<JpegPart>* layout = nullptr,
+                                           const std::function<void(int y, int rows)>& fill = {});
 
  private:
   std::vector<void*> handles_;  // tjhandle, one per part

@@ -73,7 +73,9 @@ bool isApi(const std::string& path) {
 
 // One WebSocket client: reads text messages for the engine, writes a queue in which a newer
 // frame (or whole state) replaces an older one not yet being written, so a slow client costs
-// at most one pending frame and never delays the others.
+// at most one pending frame and never delays the others. TCP_NODELAY: a message written while
+// the peer has not acknowledged the one before (a state echo, then a frame) goes out at once
+// instead of waiting for the peer's delayed ACK.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   struct Out {
@@ -86,6 +88,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   WsSession(tcp::socket&& socket, Server::Impl* srv) : ws_(std::move(socket)), srv_(srv) {
     ++srv_->connections;
+    beast::error_code ec;
+    ws_.next_layer().socket().set_option(tcp::no_delay(true), ec);  // if refused: Nagle's way
   }
   ~WsSession() { --srv_->connections; }
 

@@ -1,6 +1,7 @@
 // brickray serve's JPEGs in parts: each part a JPEG of its rows, the parts one after another,
 // and the picture they make together the one JPEG of the whole would be (the parts' 8x8 blocks and
-// 2x2 chroma cells lie where the whole picture's do).
+// 2x2 chroma cells lie where the whole picture's do); converted and encoded a part at a time, the
+// same bytes as converted first.
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 #include <turbojpeg.h>
@@ -8,6 +9,11 @@
 #include <cstdlib>
 #include <random>
 
+#include <mutex>
+#include <set>
+
+#include "core/Image.h"
+#include "deliver/ImageFile.h"
 #include "deliver/JpegEncoder.h"
 
 namespace br {
@@ -98,6 +104,41 @@ TEST(JpegEncoder, PartsDoNotDependOnTheThreads) {
   ASSERT_EQ(pa.size(), 4u);
   EXPECT_EQ(pa[0].rows, 128);
   EXPECT_EQ(pa[3].rows, 96);
+}
+
+// brickray serve's frames: each part's rows converted from the float image (finalRgbRows) by the
+// task that then encodes them. Exact: the same RGB as finalRgb and the same JPEG bytes as
+// converting the whole picture first, each row filled exactly once, with 2 threads and with 1.
+TEST(JpegEncoder, FilledPartByPartIsTheConvertedPicture) {
+  const int w = 301, h = 933;
+  Image img(w, h);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (float& v : img.rgba) v = u(rng);
+  const std::array<float, 3> bg{0.1f, 0.2f, 0.3f};
+  const std::vector<unsigned char> rgb = finalRgb(img, bg);
+  JpegEncoder first, filled;
+  std::vector<JpegPart> pa, pb;
+  const std::vector<unsigned char> want = first.encode(rgb, w, h, 90, 4, &pa);
+  for (int threads : {2, 1}) {
+    std::vector<unsigned char> out(rgb.size(), 0);
+    std::mutex m;
+    std::multiset<int> rows;
+    const std::vector<unsigned char> got = tbb::task_arena(threads).execute([&] {
+      return filled.encode(out, w, h, 90, 4, &pb, [&](int y, int n) {
+        finalRgbRows(img, bg, out, y, n);
+        std::lock_guard<std::mutex> lock(m);
+        for (int r = y; r < y + n; ++r) rows.insert(r);
+      });
+    });
+    EXPECT_EQ(got, want) << threads;
+    EXPECT_EQ(out, rgb) << threads;
+    ASSERT_EQ(rows.size(), size_t(h));
+    EXPECT_EQ(std::set<int>(rows.begin(), rows.end()).size(), size_t(h));  // each row once
+    ASSERT_EQ(pb.size(), pa.size());
+    for (size_t k = 0; k < pa.size(); ++k)
+      EXPECT_TRUE(pa[k].rows == pb[k].rows && pa[k].bytes == pb[k].bytes);
+  }
 }
 
 }  // namespace

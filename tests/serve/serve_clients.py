@@ -1,8 +1,11 @@
 """Several clients share one state and see every frame; input is coalesced (never a queue of stale
 frames), interactive frames are reduced-resolution JPEG, a PNG still follows when input stops; a
-client closing mid-frame disturbs nobody. Usage: serve_clients.py BRICKRAY DATA_DIR"""
+client closing mid-frame disturbs nobody; the engine's WebSocket sockets send without Nagle's
+delay (TCP_NODELAY). Usage: serve_clients.py BRICKRAY DATA_DIR"""
+import ctypes
 import json
 import os
+import socket
 import sys
 import time
 
@@ -10,6 +13,32 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from serve_lib import Engine, check, finish, open_ws  # noqa: E402
 
 exe = sys.argv[1]
+
+
+def engine_nodelay(pid, peer_port):
+    """TCP_NODELAY of the engine's socket whose peer is 127.0.0.1:peer_port (a duplicate of the
+    engine's descriptor through pidfd_getfd, Linux 5.6+), or None when it cannot be read."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    pidfd = os.pidfd_open(pid)
+    try:
+        for name in os.listdir('/proc/%d/fd' % pid):
+            if not os.readlink('/proc/%d/fd/%s' % (pid, name)).startswith('socket:'):
+                continue
+            fd = libc.syscall(438, pidfd, int(name), 0)  # SYS_pidfd_getfd on x86-64 and arm64
+            if fd < 0:
+                return None
+            s = socket.socket(fileno=fd)
+            try:
+                if s.type == socket.SOCK_STREAM and s.getpeername()[1:2] == (peer_port,):
+                    return s.getsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY) != 0
+            except OSError:
+                pass
+            finally:
+                s.close()
+    finally:
+        os.close(pidfd)
+    return None
+
 # --target-ms 5: interactive frames must drop below full resolution to get near it.
 e = Engine(exe, ['builtin:marschner-lobb:64', '--size', '320x240', '--target-ms', '5'])
 try:
@@ -17,6 +46,11 @@ try:
     ha, hb = a.recv_json('hello'), b.recv_json('hello')
     check('each client gets its own id and the same state',
           ha['clientId'] != hb['clientId'] and ha['state'] == hb['state'])
+    # Nagle's algorithm would hold a frame written while the page has not acknowledged the state
+    # echo before it, until the page's delayed ACK (up to 40 ms): measured 10 ms of the median
+    # drag latency in the browser benchmark (docs/perf.md).
+    nodelay = engine_nodelay(e.proc.pid, a.s.getsockname()[1])
+    check('the engine\'s WebSocket socket has TCP_NODELAY', nodelay is True, nodelay)
     info = ha['info']
     check('hello carries the info of docs/serve.md',
           all(k in info for k in ['input', 'format', 'dims', 'spacing', 'origin', 'centering',
