@@ -22,7 +22,11 @@ frames=${2:-10}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export OMPI_MCA_rmaps_base_oversubscribe=1
-run=(mpirun --oversubscribe --allow-run-as-root -np)
+# Ranks bound round-robin to cores (rank r on core r mod cores), the same in every job: unbound,
+# whether ranks 0 and 1 of a 3- or 4-rank job shared a core changed from job to job, and with it
+# their round trip (1 us or 5.5 us), so the ping-pong's job and a run's start-up measured
+# different links (alpha within 2x of the ping-pong in 2 to 17 of 18 runs).
+run=(mpirun --oversubscribe --allow-run-as-root --bind-to core:overload-allowed --map-by core -np)
 cores=$(nproc)
 echo "# $cores cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1 /proc/loadavg) at the start, $(date -u +%F)"
 for p in ${PS:-2 3 4}; do

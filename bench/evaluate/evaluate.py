@@ -43,11 +43,13 @@ def plan(mode, cores):
 # - the baselines 1 timed frame after their first (sort-middle's frame is 12 s, its first 24 s);
 # - weak scaling to P = 4 (2048^2): P = 8 at 2896^2 puts 8 ranks on 2 cores for 33 s and shows
 #   the time-sharing, not the algorithm;
-# - compositors at P <= 4 with 3 frames of ML 128^3 (comp_volume): compositing depends on the
+# - compositors at P <= 4 with 10 frames of ML 128^3 (comp_volume): compositing depends on the
 #   image and the pixels the volume covers, the same as 256^3's (8 MB sent at P = 3 either way),
-#   and the smaller volume cuts each run's set-up and render from 5.7 to 2.2 s;
+#   and the smaller volume cuts each run's set-up and render from 5.7 to 2.2 s; 10 frames (as
+#   bench/cost_report.sh runs), since the cost model is calibrated after the first 3 of a run
+#   and 3 frames compared only its start-up costs;
 # - one run of each configuration, 20 ping-pong repetitions.
-QUICK = dict(frames=4, weak_frames=2, weak_ranks=[1, 2, 4], comp_ranks=[2, 3, 4], comp_frames=3,
+QUICK = dict(frames=4, weak_frames=2, weak_ranks=[1, 2, 4], comp_ranks=[2, 3, 4], comp_frames=10,
              comp_volume="builtin:marschner-lobb:128", baseline_frames=1, reps=1, pingpong=20)
 
 

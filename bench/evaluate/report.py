@@ -171,9 +171,12 @@ def compositors_section(R, md, cap, sims):
     local = {c: {int(P): v for P, v in by.items()} for c, by in sims.get("local", {}).items()}
     active = {int(P): v for P, v in sims.get("local_active", {}).items()}
     md += ["", "## Compositors against P: measured, cost model, simulator (figure 10, this machine)", "",
-           "Measured: `composite_s_max` (the busiest rank's compositing after the wait: its own bricks, "
-           "then the compositor, mean over frames). Cost model: `composite_predicted_s` (auto's model, "
-           "on the costs this run measured). Simulated: `brickray simulate` on the local model "
+           "Measured: `composite_cpu_s_max_median` (the busiest rank's compositing work after the "
+           "wait, its own bricks then the compositor, in CPU seconds less the seconds spun waiting; "
+           "the median over frames), as bench/cost_report.sh compares; the wall time where ranks "
+           "outnumber cores also holds the seconds a rank sat descheduled. Cost model: "
+           "`composite_predicted_s_median` (the model on the costs calibrated on the run's frames "
+           "before each, its median over frames). Simulated: `brickray simulate` on the local model "
            "calibrated here (`local-calibrated.json`: alpha and beta from the ping-pong, gamma and mu "
            "the compositors' start-up measurements; nothing fitted to these times), at the active "
            "fraction auto measured at that P.", "",
@@ -187,7 +190,7 @@ def compositors_section(R, md, cap, sims):
             j = t.get(c, {}).get(P)
             if not j:
                 continue
-            m, pr = j["composite_s_max"], j["composite_predicted_s"]
+            m, pr = j["composite_cpu_s_max_median"], j["composite_predicted_s_median"]
             name = c if c != "auto" else f"auto → {j['compositor']}"
             sim = local.get(c, {}).get(P)
             if c != "auto":
@@ -208,10 +211,10 @@ def compositors_section(R, md, cap, sims):
     auto = []
     for P in ps:
         a = t.get("auto", {}).get(P)
-        others = {c: t[c][P]["composite_s_max"] for c in COMPOSITORS if P in t.get(c, {})}
+        others = {c: t[c][P]["composite_cpu_s_max_median"] for c in COMPOSITORS if P in t.get(c, {})}
         if a and others:
             best = min(others, key=others.get)
-            auto.append((P, a["compositor"], a["composite_s_max"], best, others[best]))
+            auto.append((P, a["compositor"], a["composite_cpu_s_max_median"], best, others[best]))
     return checks, auto
 
 

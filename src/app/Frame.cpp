@@ -215,18 +215,25 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
   // model (`local`), as the work it does itself.
   CostLedger* ledger = distributed && compositor ? compositor->ledger() : nullptr;
   OpCounts local;
+  auto localOp = [&](CostOp kind, double n, auto&& op) {  // timed and counted
+    OpTimer t(ledger);
+    op();
+    t.done(kind, n);
+    local.add(kind, n);
+  };
   // Only rank 0 holds the full image; the other ranks' memory is their bricks and partials.
-  OpTimer clearOut(ledger);
-  if (distributed && s.rank != 0)
+  auto clearOut = [&] {
+    if (f.image.width != width || f.image.height != height)
+      f.image = Image(width, height);
+    else
+      std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
+  };
+  if (!distributed)
+    clearOut();
+  else if (s.rank != 0)
     f.image = Image();
-  else if (f.image.width != width || f.image.height != height)
-    f.image = Image(width, height);
   else
-    std::fill(f.image.rgba.begin(), f.image.rgba.end(), 0.0f);
-  if (distributed && s.rank == 0) {
-    clearOut.done(CostOp::Clear, double(width) * height);
-    local.add(CostOp::Clear, double(width) * height);
-  }
+    localOp(CostOp::Clear, double(width) * height, clearOut);
   f.times.wait = 0;
   double spread[4] = {f.times.render, -f.times.render, samples, -samples};
   if (!distributed) {
@@ -252,17 +259,14 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
         continue;
       }
       PartialImage& img = f.fragments[used++];
-      OpTimer clear(ledger);
-      resetWithinImage(img, fragmentRects[i], {0, 0, width, height});
-      clear.done(CostOp::Clear, double(img.rect.area()));
-      local.add(CostOp::Clear, double(img.rect.area()));
+      const Rect& rect = fragmentRects[i];
+      localOp(CostOp::Clear, double(rect.area()), [&] {
+        resetWithinImage(img, rect, {0, 0, width, height});
+      });
       double blended = 0;
       for (int b : fr.bricks)
         blended += double(partials[size_t(b)].rect.intersect(img.rect).area());
-      OpTimer blend(ledger);
-      compositeInOrder(partials, fr.bricks, img);
-      blend.done(CostOp::LocalBlend, blended);
-      local.add(CostOp::LocalBlend, blended);
+      localOp(CostOp::LocalBlend, blended, [&] { compositeInOrder(partials, fr.bricks, img); });
       mine.push_back(&img);
     }
     double localWall = secondsSince(t), localCpu = processCpuSeconds() - cpu0;

@@ -257,7 +257,6 @@ struct Session {
   }
 };
 
-// Fills the figures every run reports; collective (memory is max and sum over ranks).
 // Collective: the cost model's calibration after the last frame (RunStats::costOps ...): the
 // costs and layout every rank shares, and each rank's local work (an exact sum: each rank
 // fills its own slots).
@@ -280,6 +279,7 @@ void calibrationStats(RunStats& r, const Frame& f, Communicator& comm) {
   comm.allreduceSum(r.localOps.data(), int(r.localOps.size()));
 }
 
+// Fills the figures every run reports; collective (memory is max and sum over ranks).
 void finishStats(RunStats& r, Session& ss) {
   r.ranks = ss.comm.size();
   r.threadsPerRank = ss.threadsRunning;

@@ -126,8 +126,7 @@ void SortMiddle::exchange(Communicator& comm, const Strips& strips) {
   for (int r = 0; r < P; ++r) {
     if (r == me) continue;
     Bytes& m = out[size_t(r)];
-    m = comm.spare();
-    m.resize(8 + count[size_t(r)] * sizeof(Sample));
+    m = comm.spare(8 + count[size_t(r)] * sizeof(Sample));
     const uint32_t head[2] = {kWireVersion, uint32_t(count[size_t(r)])};
     std::memcpy(m.data(), head, 8);
     next[size_t(r)] = m.data() + 8;

@@ -14,11 +14,12 @@ namespace br {
 // the image size and, for entries that use it, rank 0's position stay the same) and runs it.
 // With `costs` and `calibration` (auto's, shared by the compositors it chooses; they outlive
 // this) it predicts with those and calibrates them; without, it measures its own on its first
-// call (measureCosts) and calibrates them after every frame (CostCalibration).
+// call (measureCosts) and calibrates them after every frame (CostCalibration). With `buffers`
+// (auto's too) it works in those, so that a compositor auto switches to finds them mapped.
 class ScheduledCompositor final : public Compositor {
  public:
   ScheduledCompositor(const ScheduleEntry& entry, CommCosts* costs = nullptr,
-                      CostCalibration* calibration = nullptr);
+                      CostCalibration* calibration = nullptr, ScheduleBuffers* buffers = nullptr);
   std::string name() const override { return entry_.name; }
   CompositeReport compositeFragments(Communicator& comm,
                                      const std::vector<const PartialImage*>& mine,
@@ -33,11 +34,12 @@ class ScheduledCompositor final : public Compositor {
  private:
   const ScheduleEntry& entry_;  // an entry of scheduleRegistry(), which lives for the program
   ScheduleCache cache_;
-  ScheduleBuffers buffers_;  // this rank's working images, kept between frames
+  ScheduleBuffers ownBuffers_;  // this rank's working images, kept between frames
   CommCosts ownCosts_;
   CostCalibration ownCalibration_;
   CommCosts* costs_;
   CostCalibration* calibration_;
+  ScheduleBuffers* buffers_;
   bool measured_;
 };
 

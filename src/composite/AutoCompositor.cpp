@@ -22,17 +22,18 @@ class AutoCompositor final : public Compositor {
                                      int width, int height, Image& out) override {
     const int F = int(owners.size());
     if (!measured_) {
-      costs_ = measureCosts(comm, width, height);
-      startupOpCosts(costs_);
+      costs_ = startupCosts(comm, width, height);
       measured_ = true;
     }
     const PartialsLayout layout = measureLayout(comm, mine, owners, rects, ledger());
     const int root = firstPositionsOf(owners, comm.size())[0];
     CompositorChoice c = chooseCompositor(F, width, height, activeFraction(layout, width, height),
-                                          costs_, root, &owners, &layout);
+                                          costs_, root, &owners, &layout, current_, kKeepWithin);
+    current_ = c.name;
     std::unique_ptr<ScheduledCompositor>& chosen = chosen_[c.name];
     if (!chosen)
-      chosen = std::make_unique<ScheduledCompositor>(scheduleEntry(c.name), &costs_, &calibration_);
+      chosen = std::make_unique<ScheduledCompositor>(scheduleEntry(c.name), &costs_, &calibration_,
+                                                     &buffers_);
     CompositeReport report = chosen->run(comm, mine, owners, width, height, out, layout);
     report.reason = c.reason;
     return report;
@@ -40,9 +41,13 @@ class AutoCompositor final : public Compositor {
   CostLedger* ledger() override { return &calibration_.ledger(); }
 
  private:
+  // The choice stays unless another is predicted more than 10% faster (chooseCompositor).
+  static constexpr double kKeepWithin = 0.1;
+  std::string current_;
   bool measured_ = false;  // per instance, i.e. per rank: every rank measures on its first call
   CommCosts costs_;
   CostCalibration calibration_;  // calibrates costs_ on the frames of whichever compositor ran
+  ScheduleBuffers buffers_;      // the working images of whichever compositor ran
   // The compositors chosen so far, by name (each keeps its schedule across frames).
   std::map<std::string, std::unique_ptr<ScheduledCompositor>> chosen_;
 };

@@ -98,41 +98,23 @@ bool fitOpCost(const NormalEquations& e, int terms, OpCost& out) {
 }
 
 void CostCalibration::update(Communicator& comm, CommCosts& costs) {
+  // The first frames grow the buffers to their largest extent and fault in their pages: their
+  // operations cost what no later frame pays, so they are not fitted (the start-up costs stay).
+  if (++seen_ <= warmup_) {
+    ledger_.clear();
+    return;
+  }
   frames_.push_back(std::move(ledger_.samples));
   ledger_.clear();
   while (int(frames_.size()) > window_) frames_.pop_front();
-  // Per kind: this rank's fit, its residuals, and the normal equations of the samples kept.
+  // Per kind: the normal equations of this rank's samples.
   constexpr int kPer = 14;  // a[9], b[3], yy, count
   std::vector<double> pooled(size_t(kCostOps) * kPer, 0.0);
   for (int k = 0; k < kCostOps; ++k) {
-    std::vector<const OpSample*> mine;
+    NormalEquations e;
     for (const auto& f : frames_)
       for (const OpSample& s : f)
-        if (int(s.op) == k) mine.push_back(&s);
-    // Slow samples are the outliers (an operation descheduled, or faulting in the pages of a
-    // buffer that grew: the first frames' are several times slower), and they can be a third of
-    // the window: fit all, keep the faster half (the samples below the fit), fit those, then
-    // keep every sample within 4 median absolute residuals (plus 2 us) above that fit.
-    std::vector<bool> keep(mine.size(), true);
-    for (int pass = 0; pass < 2 && !mine.empty(); ++pass) {
-      NormalEquations e;
-      for (size_t i = 0; i < mine.size(); ++i)
-        if (keep[i]) e.add(*mine[i]);
-      OpCost c;
-      if (!fitOpCost(e, opCostTerms(CostOp(k)), c)) break;
-      std::vector<double> res(mine.size()), sorted;
-      for (size_t i = 0; i < mine.size(); ++i) {
-        res[i] = mine[i]->seconds - c.seconds(1, mine[i]->n, mine[i]->m);
-        if (keep[i]) sorted.push_back(pass == 0 ? res[i] : std::abs(res[i]));
-      }
-      std::sort(sorted.begin(), sorted.end());
-      const double cut =
-          pass == 0 ? sorted[(sorted.size() - 1) / 2] : 4 * sorted[sorted.size() / 2] + 2e-6;
-      for (size_t i = 0; i < mine.size(); ++i) keep[i] = res[i] <= cut;
-    }
-    NormalEquations e;
-    for (size_t i = 0; i < mine.size(); ++i)
-      if (keep[i]) e.add(*mine[i]);
+        if (int(s.op) == k) e.add(s);
     double* p = pooled.data() + size_t(k) * kPer;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) p[3 * i + j] = e.a[i][j];

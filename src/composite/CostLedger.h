@@ -1,6 +1,6 @@
 // The executor's operations as they ran: per operation its kind, the counts the cost model
 // charges it by (pixels, bytes) and its seconds, for calibrating the model's unit costs from
-// the frames themselves (CostModel.h, calibrateCosts).
+// the frames themselves (CostModel.h, CostCalibration.h).
 #pragma once
 #include <vector>
 
@@ -36,19 +36,14 @@ struct CostLedger {
   }
 };
 
-// Times one operation into `ledger` (when not null) with the monotonic clock.
-inline double threadCpuNow() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
+// Times one operation into `ledger` (when not null) in the thread's CPU time.
 class OpTimer {
  public:
   explicit OpTimer(CostLedger* l) : ledger_(l) {
-    if (ledger_) t0_ = threadCpuNow();
+    if (ledger_) t0_ = threadCpuSeconds();
   }
   void done(CostOp op, double n, double m = 0) {
-    if (ledger_) ledger_->add(op, n, m, threadCpuNow() - t0_);
+    if (ledger_) ledger_->add(op, n, m, threadCpuSeconds() - t0_);
   }
 
  private:

@@ -2,9 +2,12 @@
 // communicator with ping-pongs between rank pairs, and the speed of blending sparse frames.
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
+#include "composite/CostCalibration.h"
 #include "composite/CostModel.h"
+#include "composite/Schedule.h"
 #include "composite/ScheduleRunner.h"
 #include "composite/SparseImage.h"
 #include "core/Clock.h"
@@ -159,6 +162,50 @@ double scannedPixels(const PartialsLayout& layout, const std::vector<int>& owner
   }
   if (rank >= 0) return size_t(rank) < byRank.size() ? byRank[size_t(rank)] : 0.0;
   return byRank.empty() ? 0.0 : *std::max_element(byRank.begin(), byRank.end());
+}
+
+void rehearseOpCosts(Communicator& comm, int width, int height, CommCosts& c) {
+  const int P = comm.size();
+  if (P < 2) return;
+  // A volume's footprint: the central 5/8 of the image's width and height, active over an
+  // ellipse of semi-axes 0.45 of its width and height (64% of it), on every rank, as the bricks
+  // of one volume overlap on the screen.
+  const int w = std::max(1, width * 5 / 8), h = std::max(1, height * 5 / 8);
+  const Rect foot{(width - w) / 2, (height - h) / 2, (width - w) / 2 + w, (height - h) / 2 + h};
+  PartialImage p;
+  p.reset(foot);
+  const double cx = 0.5 * (foot.x0 + foot.x1), cy = 0.5 * (foot.y0 + foot.y1);
+  const double axis = 0.5 * std::sqrt(2 / M_PI) * 1.13, a = axis * w, b = axis * h;
+  for (int y = foot.y0; y < foot.y1; ++y)
+    for (int x = foot.x0; x < foot.x1; ++x)
+      if ((x - cx) * (x - cx) / (a * a) + (y - cy) * (y - cy) / (b * b) <= 1)
+        std::fill_n(p.pixel(x, y), 4, 0.25f);
+  const std::vector<const PartialImage*> mine{&p};
+  std::vector<int> owners(static_cast<size_t>(P));
+  std::iota(owners.begin(), owners.end(), 0);
+  const std::vector<Rect> rects(static_cast<size_t>(P), foot);
+  Image out = comm.rank() == 0 ? Image(width, height) : Image();
+  ScheduleBuffers buffers;
+  CostCalibration cal(1, 0);
+  const uint64_t sentBefore = comm.bytesSent();
+  for (bool timed : {false, true})
+    for (const std::string& name : scheduledAlgorithms()) {
+      if (comm.rank() == 0) std::fill(out.rgba.begin(), out.rgba.end(), 0.0f);
+      runSchedule(comm, scheduleByName(name, P, width, height, 0), mine, owners, rects, out,
+                  &buffers, timed ? &cal.ledger() : nullptr);
+    }
+  comm.discountBytesSent(comm.bytesSent() - sentBefore);
+  const double gamma = c.secondsPerPixel, mu = c.secondsPerPixelCopied;
+  cal.update(comm, c);
+  c.secondsPerPixel = gamma, c.secondsPerPixelCopied = mu;  // as measured, as alpha and beta
+  c.calibratedFrames = 0;
+}
+
+CommCosts startupCosts(Communicator& comm, int width, int height) {
+  CommCosts c = measureCosts(comm, width, height);
+  startupOpCosts(c);
+  rehearseOpCosts(comm, width, height, c);
+  return c;
 }
 
 }  // namespace br

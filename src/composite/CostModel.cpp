@@ -77,19 +77,20 @@ Replay replaySchedule(const Schedule& s, double f, int rank0Position,
     }
   auto density = [&](size_t p) { return area(ext[p]) > 0 ? active[p] / area(ext[p]) : 0.0; };
   // A transfer of `region` from position `from` (clipped to its extent, not empty) to `to`.
+  // (The gather's transfers too, to rank 0's position.)
   auto transfer = [&](std::vector<OpCounts>& ops, std::vector<ReplayMessage>& msgs, size_t from,
                       size_t to, const Rect& region) {
     const double a = area(region) * density(from);
-    OpCounts& out = ops[rankOf(from)];
-    OpCounts& in = ops[rankOf(to)];
-    out.add(CostOp::Encode, area(region), a);
-    if (&in != &out) {  // between two positions of one rank no message
+    OpCounts& sender = ops[rankOf(from)];
+    OpCounts& receiver = ops[rankOf(to)];
+    sender.add(CostOp::Encode, area(region), a);
+    if (&receiver != &sender) {  // between two positions of one rank no message
       const double bytes = sparseFrameBytes(region, a);
-      out.add(CostOp::Send, bytes);
-      in.add(CostOp::Recv, bytes);
+      sender.add(CostOp::Send, bytes);
+      receiver.add(CostOp::Recv, bytes);
       msgs.push_back({int(rankOf(from)), int(rankOf(to)), bytes});
     }
-    in.add(CostOp::Blend, a);
+    receiver.add(CostOp::Blend, a);
   };
   std::vector<bool> rewritten(P, false);  // held in the executor's own buffer (after a round)
   for (const Round& round : s.rounds) {
@@ -136,16 +137,10 @@ Replay replaySchedule(const Schedule& s, double f, int rank0Position,
   for (size_t p = 0; p < P; ++p) {
     const Rect region = clipRect(s.owned[p], ext[p]);
     if (region.empty()) continue;
-    if (rankOf(p) == root) {
+    if (rankOf(p) == root)
       ops[root].add(CostOp::Copy, area(region));
-      continue;
-    }
-    const double a = area(region) * density(p), bytes = sparseFrameBytes(region, a);
-    ops[rankOf(p)].add(CostOp::Encode, area(region), a);
-    ops[rankOf(p)].add(CostOp::Send, bytes);
-    ops[root].add(CostOp::Recv, bytes);
-    ops[root].add(CostOp::Blend, a);
-    msgs.push_back({int(rankOf(p)), int(root), bytes});
+    else
+      transfer(ops, msgs, p, size_t(rank0Position), region);
   }
   out.rounds.push_back(std::move(ops));
   out.messages.push_back(std::move(msgs));
@@ -170,7 +165,8 @@ double predictSeconds(const Schedule& s, const CommCosts& c, double f, int rank0
 
 CompositorChoice chooseCompositor(int ranks, int width, int height, double f, const CommCosts& c,
                                   int rank0Position, const std::vector<int>* owners,
-                                  const PartialsLayout* layout) {
+                                  const PartialsLayout* layout, const std::string& current,
+                                  double keepWithin) {
   std::vector<std::pair<std::string, double>> predicted;
   for (const std::string& name : scheduledAlgorithms())
     predicted.emplace_back(
@@ -179,6 +175,10 @@ CompositorChoice chooseCompositor(int ranks, int width, int height, double f, co
   size_t best = 0;
   for (size_t i = 1; i < predicted.size(); ++i)
     if (predicted[i].second < predicted[best].second) best = i;
+  for (size_t i = 0; i < predicted.size(); ++i)
+    if (predicted[i].first == current &&
+        predicted[best].second >= predicted[i].second * (1 - keepWithin))
+      best = i;
   CompositorChoice choice;
   choice.name = predicted[best].first;
   choice.seconds = predicted[best].second;

@@ -127,10 +127,14 @@ struct CompositorChoice {
 };
 
 // The scheduled algorithm (scheduledAlgorithms()) with the least predicted time; ties go to the
-// first listed. A pure function: identical inputs on every rank give an identical choice.
+// first listed. With `current` (the one chosen last frame), that one stays unless the least is
+// predicted faster by more than the fraction `keepWithin` of it: predictions calibrated on noisy
+// frames flip between near-equal schedules, and each switch costs the new one's first frames.
+// A pure function: identical inputs on every rank give an identical choice.
 CompositorChoice chooseCompositor(int ranks, int width, int height, double activeFraction,
                                   const CommCosts& c, int rank0Position,
                                   const std::vector<int>* owners = nullptr,
-                                  const PartialsLayout* layout = nullptr);
+                                  const PartialsLayout* layout = nullptr,
+                                  const std::string& current = {}, double keepWithin = 0);
 
 }  // namespace br

@@ -119,19 +119,18 @@ Bytes MpiCommunicator::recv(int from, int tag) {
         return arrived != 0;
       },
       &spunSeconds_);
-  const auto t0 = Clock::now();
+  const auto w0 = Clock::now();
   int count = 0;
   MPI_Get_count(&st, MPI_BYTE, &count);
-  // A spare that must grow grows to twice the largest message so far, not twice this one:
-  // the frames of a schedule vary in size from frame to frame, and a buffer grown to fit each
-  // was a fresh allocation whose pages the receive (MPI's copy) faulted in again (5-12 ms of a
-  // P = 2 direct-send frame).
-  largest_ = std::max(largest_, size_t(count));
-  Bytes b = takeSpare(size_t(count));
-  growOnce(b, largest_);
-  b.resize(size_t(count));  // within the spare's capacity: no allocation, no page faults
+  // The receive's work: a large one in the thread's CPU time, since wall time also held the
+  // seconds a rank sat descheduled where ranks outnumber cores; a small one by the monotonic
+  // clock, since a reading of the thread's clock is a system call (~1.2 us here) and two of
+  // them made a small message 6x slower than plain MPI's.
+  constexpr int kCpuTimedBytes = 64 << 10;
+  const double c0 = count >= kCpuTimedBytes ? threadCpuSeconds() : 0;
+  Bytes b = spares_.sized(size_t(count));
   MPI_Recv(b.data(), count, MPI_BYTE, from, tag, comm_, MPI_STATUS_IGNORE);
-  recvWorkSeconds_ += secondsSince(t0);
+  recvWorkSeconds_ += count >= kCpuTimedBytes ? threadCpuSeconds() - c0 : secondsSince(w0);
   return b;
 }
 
@@ -143,38 +142,12 @@ void MpiCommunicator::flush() {
   pending_.clear();
 }
 
-namespace {
-constexpr size_t kSpares = 8;  // a round's messages in and out, at the rank counts brickray runs
-}  // namespace
-
 void MpiCommunicator::recycle(Bytes b) {
-  if (b.capacity() == 0) return;
-  spares_.push_back(std::move(b));
-  if (spares_.size() > kSpares) {  // drop the smallest
-    auto smallest = std::min_element(
-        spares_.begin(), spares_.end(),
-        [](const Bytes& x, const Bytes& y) { return x.capacity() < y.capacity(); });
-    spares_.erase(smallest);
-  }
+  spares_.recycle(std::move(b));
 }
 
-// The smallest spare that holds atLeast bytes, else the largest (it grows once), else a new one.
-Bytes MpiCommunicator::takeSpare(size_t atLeast) {
-  if (spares_.empty()) return {};
-  auto best = spares_.end();
-  for (auto it = spares_.begin(); it != spares_.end(); ++it)
-    if (it->capacity() >= atLeast ? best == spares_.end() || best->capacity() < atLeast ||
-                                        it->capacity() < best->capacity()
-                                  : best == spares_.end() || (best->capacity() < atLeast &&
-                                                              it->capacity() > best->capacity()))
-      best = it;
-  Bytes b = std::move(*best);
-  spares_.erase(best);
-  return b;
-}
-
-Bytes MpiCommunicator::spare() {
-  return takeSpare(SIZE_MAX);  // the largest: encodeSparse sizes it to the frame
+Bytes MpiCommunicator::spare(size_t bytes) {
+  return spares_.sized(bytes);
 }
 
 MpiSession::MpiSession(int* argc, char*** argv) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/Communicator.h"
+#include "core/SparePool.h"
 
 namespace br {
 
@@ -26,7 +27,7 @@ class MpiCommunicator final : public Communicator {
   Bytes recv(int from, int tag) override;
   void flush() override;
   void recycle(Bytes b) override;
-  Bytes spare() override;
+  Bytes spare(size_t bytes) override;
   const void* mpiComm() const override { return &comm_; }
 
  private:
@@ -34,10 +35,8 @@ class MpiCommunicator final : public Communicator {
   int rank_ = 0, size_ = 1;
   // Sends in flight: the buffer lives here until MPI_Wait completes its request (flush()).
   std::list<std::pair<MPI_Request, Bytes>> pending_;
-  // Buffers of finished messages, for recv() and spare() to reuse (at most kSpares, the largest).
-  std::vector<Bytes> spares_;
-  size_t largest_ = 0;  // the largest message received so far
-  Bytes takeSpare(size_t atLeast);
+  // Buffers of finished messages, for recv() and spare() to reuse.
+  SparePool spares_;
 };
 
 // MPI_Init_thread (asking for MPI_THREAD_FUNNELED) / MPI_Finalize for main().

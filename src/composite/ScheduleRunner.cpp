@@ -127,7 +127,7 @@ void runSchedule(Communicator& comm, const Schedule& s,
   auto encode = [&](const PartialImage& src, const Rect& R) {
     OpTimer t(ledger);
     SparseFrameInfo info;
-    Bytes f = encodeSparse(src, R, comm.spare(), &info);
+    Bytes f = encodeSparse(src, R, comm, &info);
     t.done(CostOp::Encode, area(R), double(info.activePixels));
     return f;
   };

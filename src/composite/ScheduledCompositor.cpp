@@ -5,10 +5,11 @@
 namespace br {
 
 ScheduledCompositor::ScheduledCompositor(const ScheduleEntry& entry, CommCosts* costs,
-                                         CostCalibration* calibration)
+                                         CostCalibration* calibration, ScheduleBuffers* buffers)
     : entry_(entry),
       costs_(costs ? costs : &ownCosts_),
       calibration_(calibration ? calibration : &ownCalibration_),
+      buffers_(buffers ? buffers : &ownBuffers_),
       measured_(costs != nullptr) {}
 
 CompositeReport ScheduledCompositor::compositeFragments(
@@ -29,8 +30,7 @@ CompositeReport ScheduledCompositor::run(Communicator& comm,
   const Schedule& s =
       cache_.get(F, width, height, root, [&] { return entry_.build(F, width, height, root); });
   if (!measured_) {
-    *costs_ = measureCosts(comm, width, height);
-    startupOpCosts(*costs_);
+    *costs_ = startupCosts(comm, width, height);
     measured_ = true;
   }
   // The cost model's prediction of this rank's work in this frame, from the costs calibrated on
@@ -46,7 +46,7 @@ CompositeReport ScheduledCompositor::run(Communicator& comm,
   report.predictedSeconds = scan.seconds(*costs_) + work[size_t(comm.rank())];
   report.owners = owners;
   report.layout = layout;
-  runSchedule(comm, s, mine, owners, layout.rects, out, &buffers_, &calibration_->ledger());
+  runSchedule(comm, s, mine, owners, layout.rects, out, buffers_, &calibration_->ledger());
   calibration_->update(comm, *costs_);
   return report;
 }

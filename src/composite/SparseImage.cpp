@@ -144,8 +144,11 @@ void encodePass(RunEncoder<Write>& e, const PartialImage& src, const Rect& r) {
 
 }  // namespace
 
-Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse,
-                   SparseFrameInfo* info) {
+namespace {
+// encodeSparse in the buffer of n bytes that buffer(n) returns.
+template <typename Buffer>
+Bytes encodeWith(const PartialImage& src, const Rect& regionIn, Buffer&& buffer,
+                 SparseFrameInfo* info) {
   const Rect region = normalized(regionIn);
   if (uint64_t(region.area()) > std::numeric_limits<uint32_t>::max())
     throw InternalError("sparse image region of " + std::to_string(region.area()) +
@@ -154,9 +157,9 @@ Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse,
   RunEncoder<false> count;
   encodePass(count, src, region);
   const uint64_t payload = count.runs * kSparseRunBytes + count.activeTotal * kSparsePixelBytes;
-  Bytes f = std::move(reuse);
-  growOnce(f, kSparseHeaderBytes + payload);
-  f.resize(kSparseHeaderBytes + payload);  // every byte is written below
+  const size_t bytes = size_t(kSparseHeaderBytes + payload);
+  Bytes f = buffer(bytes);  // every byte is written below
+  BR_CHECK_EQ(f.size(), bytes);
   std::byte* w = f.data();
   put(w, kSparseMagic);
   put(w, kSparseVersion);
@@ -172,6 +175,25 @@ Bytes encodeSparse(const PartialImage& src, const Rect& regionIn, Bytes reuse,
   BR_CHECK_EQ(size_t(write.w - f.data()), f.size());
   if (info) *info = {region, int64_t(count.runs), int64_t(count.activeTotal)};
   return f;
+}
+}  // namespace
+
+Bytes encodeSparse(const PartialImage& src, const Rect& region, Bytes reuse,
+                   SparseFrameInfo* info) {
+  return encodeWith(
+      src, region,
+      [&](size_t n) {
+        growOnce(reuse, n);
+        reuse.resize(n);
+        return std::move(reuse);
+      },
+      info);
+}
+
+Bytes encodeSparse(const PartialImage& src, const Rect& region, Communicator& comm,
+                   SparseFrameInfo* info) {
+  return encodeWith(
+      src, region, [&](size_t n) { return comm.spare(n); }, info);
 }
 
 SparseFrameInfo inspectSparse(const Bytes& frame) {

@@ -40,7 +40,7 @@ inline bool isActive(const float* p) {
 // Encodes `src` over `region` (image coordinates). Pixels of the region outside src.rect count
 // as inactive, so the region may overhang the partial image. The frame is sized exactly:
 // kSparseHeaderBytes + kSparseRunBytes * runs + kSparsePixelBytes * active pixels. The frame is
-// built in `reuse`'s memory (Communicator::spare()) where it is large enough.
+// built in `reuse`'s memory where it is large enough.
 struct SparseFrameInfo {
   Rect region;
   int64_t runs = 0;
@@ -48,6 +48,11 @@ struct SparseFrameInfo {
 };
 // With `info`, it receives the frame's region, runs and active pixels.
 Bytes encodeSparse(const PartialImage& src, const Rect& region, Bytes reuse = {},
+                   SparseFrameInfo* info = nullptr);
+// The same, built in the buffer `comm.spare(n)` gives once the frame's size n is known. (The
+// largest spare, taken for a small frame, left a later large one to grow a fresh buffer: about
+// one a frame in a P = 2 direct-send run.)
+Bytes encodeSparse(const PartialImage& src, const Rect& region, Communicator& comm,
                    SparseFrameInfo* info = nullptr);
 
 // Checks every field of a frame (magic, version, kind, region, payload length, that the runs

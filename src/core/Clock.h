@@ -21,4 +21,12 @@ inline double processCpuSeconds() {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
+// CPU seconds the calling thread has run: an operation's own work, without the time the thread
+// sat descheduled (which wall time holds where ranks outnumber cores).
+inline double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 }  // namespace br

@@ -14,14 +14,18 @@ namespace br {
 using Bytes = std::vector<std::byte>;
 
 // Makes b's capacity at least atLeast bytes. A buffer that must grow drops its contents and gets
-// twice the room (address space: a page is mapped when first written), so that the slightly
-// larger messages of the next frames fit in pages it already mapped, where growing to fit would
-// copy into a fresh allocation and fault in every page again.
+// twice the room, so that the slightly larger messages of the next frames fit in it, where
+// growing to fit would copy into a fresh allocation and fault in every page again. The whole
+// room is written once here: a page is mapped when first written, and a reserve()d buffer whose
+// second half was mapped only by a later, larger message faulted inside that message's encode
+// (200-400 faults, 1 -> 4-6 ms for the same 6 encodes of a P = 2 direct-send frame).
 inline void growOnce(Bytes& b, size_t atLeast) {
   if (b.capacity() >= atLeast) return;
   b.clear();
   b.reserve(2 * atLeast);
   adviseHugePages(b.data(), b.capacity());
+  b.resize(b.capacity());
+  b.clear();
 }
 
 // What one rank concluded from a step that may fail on some ranks only: all well, or the kind of
@@ -60,12 +64,13 @@ class Communicator {
   virtual Bytes recv(int from, int tag) = 0;
   // Completes this rank's outstanding sends (their buffers may be released after it).
   virtual void flush() = 0;
-  // Buffer reuse: recycle() hands back a message buffer the caller is done with, spare() returns
-  // one (possibly empty) to build the next message in. A fresh multi-MiB buffer costs a page
-  // fault per 4 KiB on first touch, which made messages several times slower than MPI itself
-  // (docs/perf.md); reused buffers stay mapped. Optional: the defaults keep nothing.
+  // Buffer reuse: recycle() hands back a message buffer the caller is done with, spare(n)
+  // returns one of exactly n bytes (contents unspecified) to build a message in, from the kept
+  // ones where one holds n. A fresh multi-MiB buffer costs a page fault per 4 KiB on first
+  // touch, which made messages several times slower than MPI itself (docs/perf.md); reused
+  // buffers stay mapped. Optional: the defaults keep nothing.
   virtual void recycle(Bytes) {}
-  virtual Bytes spare() { return {}; }
+  virtual Bytes spare(size_t bytes) { return Bytes(bytes); }
   // Bytes this rank has passed to send() since construction (compositing traffic in stats).
   uint64_t bytesSent() const { return bytesSent_; }
   // Takes n bytes back out of bytesSent(): measureCosts' probes are not compositing traffic.
@@ -74,8 +79,8 @@ class Communicator {
   // message, a send or a collective since construction: the CPU time of waiting, which the
   // stats take out of the compositing CPU seconds. 0 where waits do not spin.
   double spunSeconds() const { return spunSeconds_; }
-  // Seconds this rank has spent in recv() after its message had arrived (taking it off the
-  // wire: MPI's copy), since construction; the cost ledger times receives with it.
+  // CPU seconds (the thread's) this rank has spent in recv() taking its arrived messages off
+  // the wire (MPI's copy), since construction; the cost ledger times receives with it.
   double recvWorkSeconds() const { return recvWorkSeconds_; }
   // The MPI_Comm this communicator wraps (a pointer to it), or null when it is not MPI: the
   // read stage hands it to MPI-IO and parallel HDF5 without core depending on MPI.

@@ -1,5 +1,6 @@
 // The cost model's calibration on timed operations: the least-squares fit of each kind's cost
-// against samples made from a known cost, with and without slow outliers, on every rank alike.
+// against samples made from a known cost, with slow samples and warm-up frames, on every rank
+// alike.
 #include <gtest/gtest.h>
 
 #include "composite/CostCalibration.h"
@@ -57,25 +58,34 @@ TEST(CostCalibration, FitPrefersPerUnitAndStaysNonNegative) {
   EXPECT_FALSE(fitOpCost(NormalEquations{}, 3, c));  // no samples
 }
 
-// Three ranks time encodes of a known cost, a third of them 5x slower (descheduled or faulting);
-// the pooled fit ignores those, and every rank ends with the same bits. A kind no rank ran
-// keeps the costs it had.
-TEST(CostCalibration, DropsSlowOutliersAndAgreesOnEveryRank) {
+// Three ranks time encodes of a known cost. The first three frames (warm-up: buffers growing,
+// pages faulting) are 10x slower and are not fitted; in the later ones a third of the samples
+// take 30 us more (a slow copy, a shared core), one in three of every size across the ranks, so
+// the pooled least-squares fit is the mean cost: the fixed cost 10 us above the fast samples'
+// 4 us, the per-unit costs exact. Every rank ends with the same bits; a kind no rank ran keeps
+// the costs it had.
+TEST(CostCalibration, FitsTheMeanCostAfterTheWarmUpAndAgreesOnEveryRank) {
   std::mutex m;
   std::vector<CommCosts> got;
   runThreadRanks(3, [&](Communicator& comm) {
     CostCalibration cal;
     CommCosts costs;
     costs.op[int(CostOp::Scan)] = {0, 7e-9, 0};
-    for (int frame = 0; frame < 3; ++frame) {
+    for (int frame = 0; frame < 6; ++frame) {
       int i = comm.rank();
       for (double n : {2e4, 5e4, 1e5, 3e5, 6e5})
         for (double share : {0.2, 0.6}) {
           double t = 4e-6 + 2e-9 * n + 1e-9 * share * n;
-          if (++i % 3 == 0) t *= 5;
+          if (frame < 3)
+            t *= 10;
+          else if (++i % 3 == 0)
+            t += 30e-6;
           cal.ledger().add(CostOp::Encode, n, share * n, t);
         }
       cal.update(comm, costs);
+      if (frame < 3) {
+        EXPECT_EQ(costs.calibratedFrames, 0);  // the start-up costs stay
+      }
     }
     std::lock_guard<std::mutex> lock(m);
     got.push_back(costs);
@@ -83,13 +93,41 @@ TEST(CostCalibration, DropsSlowOutliersAndAgreesOnEveryRank) {
   ASSERT_EQ(got.size(), 3u);
   for (const CommCosts& c : got) {
     const OpCost& e = c.op[int(CostOp::Encode)];
-    EXPECT_NEAR(e.fixed, 4e-6, 1e-9);
+    EXPECT_NEAR(e.fixed, 14e-6, 1e-9);
     EXPECT_NEAR(e.perN, 2e-9, 1e-13);
     EXPECT_NEAR(e.perM, 1e-9, 1e-13);
     EXPECT_EQ(e.fixed, got[0].op[int(CostOp::Encode)].fixed);  // bit-identical
     EXPECT_EQ(e.perN, got[0].op[int(CostOp::Encode)].perN);
     EXPECT_EQ(c.op[int(CostOp::Scan)].perN, 7e-9);
     EXPECT_EQ(c.calibratedFrames, 3);
+  }
+}
+
+// The start-up rehearsal composites a synthetic frame on every rank and fits the op costs from
+// it: the kinds it ran get costs, alpha, beta and gamma stay as measured, every rank ends with
+// the same bits, and the costs still count as start-up ones (calibratedFrames 0).
+TEST(CostCalibration, RehearsalFitsTheOpCostsAlikeOnEveryRank) {
+  std::mutex m;
+  std::vector<CommCosts> got;
+  runThreadRanks(3, [&](Communicator& comm) {
+    CommCosts costs;
+    costs.alpha = 1e-6, costs.secondsPerByte = 1e-10, costs.secondsPerPixel = 2e-9;
+    rehearseOpCosts(comm, 96, 80, costs);
+    std::lock_guard<std::mutex> lock(m);
+    got.push_back(costs);
+  });
+  ASSERT_EQ(got.size(), 3u);
+  for (const CommCosts& c : got) {
+    EXPECT_EQ(c.alpha, 1e-6);
+    EXPECT_EQ(c.secondsPerByte, 1e-10);
+    EXPECT_EQ(c.secondsPerPixel, 2e-9);
+    EXPECT_EQ(c.calibratedFrames, 0);
+    for (CostOp k : {CostOp::Encode, CostOp::Blend, CostOp::Copy}) {
+      const OpCost& o = c.op[int(k)];
+      EXPECT_GT(o.fixed + o.perN + o.perM, 0) << costOpName(k);
+      EXPECT_EQ(o.perN, got[0].op[int(k)].perN) << costOpName(k);  // bit-identical
+      EXPECT_EQ(o.fixed, got[0].op[int(k)].fixed) << costOpName(k);
+    }
   }
 }
 

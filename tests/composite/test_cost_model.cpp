@@ -218,6 +218,28 @@ TEST(CostModel, ChoosesByRegime) {
   EXPECT_EQ(one.name, scheduledAlgorithms()[0]);
 }
 
+// Auto's current choice stays while the least predicted is within keepWithin of it, and gives
+// way to one predicted faster by more.
+TEST(CostModel, TheCurrentChoiceStaysUnlessAnotherIsClearlyFaster) {
+  const CommCosts c = wire(5e-6, 1e-9, 2e-9);
+  const CompositorChoice free = chooseCompositor(12, 256, 128, 0.2, c, 3);
+  double runnerUp = INFINITY;
+  std::string second;
+  for (const std::string& n : scheduledAlgorithms()) {
+    if (n == free.name) continue;
+    const double t = predictSeconds(scheduleByName(n, 12, 256, 128, 3), c, 0.2, 3);
+    if (t < runnerUp) runnerUp = t, second = n;
+  }
+  ASSERT_GT(runnerUp, free.seconds);
+  const double gain = 1 - free.seconds / runnerUp;  // what switching to the best would save
+  EXPECT_EQ(chooseCompositor(12, 256, 128, 0.2, c, 3, nullptr, nullptr, second, gain + 1e-3).name,
+            second);
+  EXPECT_EQ(chooseCompositor(12, 256, 128, 0.2, c, 3, nullptr, nullptr, second, gain - 1e-3).name,
+            free.name);
+  EXPECT_EQ(chooseCompositor(12, 256, 128, 0.2, c, 3, nullptr, nullptr, "none", 0.5).name,
+            free.name);
+}
+
 TEST(CostModel, ReasonNamesTheChoiceAndEveryAlternative) {
   CompositorChoice c = chooseCompositor(12, 256, 128, 0.2, wire(5e-6, 1e-9, 2e-9), 3);
   EXPECT_EQ(c.reason.rfind(c.name + ": predicted ", 0), 0u) << c.reason;

@@ -1,6 +1,8 @@
 // Sparse image frames: exact round trips, the awkward shapes, the byte count of the wire format
 // (16 bytes per active pixel plus 8 per run plus a 32-byte header) and bad frames failing cleanly.
 #include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstring>
@@ -9,6 +11,7 @@
 #include "composite/LocalComposite.h"
 #include "composite/SparseImage.h"
 #include "core/Error.h"
+#include "core/SparePool.h"
 
 namespace br {
 namespace {
@@ -229,6 +232,65 @@ TEST(ReusedBuffers, GrowOnceLeavesRoomForLargerMessages) {
   growOnce(b, 1900);  // fits: nothing moves
   EXPECT_EQ(b.data(), first);
   EXPECT_EQ(b.size(), 1000u);
+}
+
+// growOnce writes its whole room once: a page a later, larger message first wrote faulted in
+// that message's encode (docs/perf.md). Every page of the capacity is resident after it.
+TEST(ReusedBuffers, GrowOnceMapsEveryPageOfItsRoom) {
+  Bytes b;
+  growOnce(b, size_t(3) << 20);
+  const long page = sysconf(_SC_PAGESIZE);
+  const uintptr_t begin = reinterpret_cast<uintptr_t>(b.data()) & ~uintptr_t(page - 1);
+  const uintptr_t end = reinterpret_cast<uintptr_t>(b.data()) + b.capacity();
+  std::vector<unsigned char> resident((end - begin + page - 1) / page);
+  ASSERT_EQ(mincore(reinterpret_cast<void*>(begin), end - begin, resident.data()), 0);
+  EXPECT_EQ(std::count_if(resident.begin(), resident.end(), [](unsigned char r) { return r & 1; }),
+            ptrdiff_t(resident.size()));
+}
+
+TEST(SparePool, TakeGivesTheSmallestThatHoldsElseTheLargest) {
+  SparePool pool;
+  for (size_t n : {100, 5000, 2000}) {
+    Bytes b;
+    b.reserve(n);
+    pool.recycle(std::move(b));
+  }
+  EXPECT_EQ(pool.take(1500).capacity(), 2000u);
+  EXPECT_EQ(pool.take(9000).capacity(), 5000u);  // none holds it: the largest, to grow
+  EXPECT_EQ(pool.take(10).capacity(), 100u);
+  EXPECT_EQ(pool.take(10).capacity(), 0u);  // empty
+}
+
+TEST(SparePool, KeepsTheLargest) {
+  SparePool pool(2);
+  for (size_t n : {300, 100, 200}) {
+    Bytes b;
+    b.reserve(n);
+    pool.recycle(std::move(b));
+  }
+  EXPECT_EQ(pool.size(), 2u);
+  EXPECT_EQ(pool.take(0).capacity(), 200u);
+  EXPECT_EQ(pool.take(0).capacity(), 300u);
+}
+
+// The receive bug of session 16: after a large message, each small one was grown to twice the
+// largest (megabytes allocated and faulted in for 17 KB). A small one now keeps its buffer;
+// one no buffer holds grows to twice the largest so far.
+TEST(SparePool, ASmallReceiveAfterALargeOneKeepsItsSmallBuffer) {
+  SparePool pool;
+  Bytes big = pool.sized(1 << 20);
+  EXPECT_EQ(big.size(), size_t(1) << 20);
+  EXPECT_GE(big.capacity(), size_t(2) << 20);
+  Bytes small;
+  small.reserve(20000);
+  const std::byte* at = small.data();
+  pool.recycle(std::move(small));
+  pool.recycle(std::move(big));
+  Bytes got = pool.sized(17000);
+  EXPECT_EQ(got.data(), at);  // the small spare, not grown
+  EXPECT_EQ(got.size(), 17000u);
+  Bytes larger = pool.sized(3 << 20);  // holds none: the largest spare grows to 2 x 3 MiB
+  EXPECT_GE(larger.capacity(), size_t(6) << 20);
 }
 
 }  // namespace

@@ -80,7 +80,8 @@ def problems(out):
         if e["group"] == "compositors" and not e["name"].endswith("auto"):
             j = json.load(open(os.path.join(out, e["stats"])))
             P, c = e["name"].split()
-            want = f"| {P} | {c} | {1e3 * j['composite_s_max']:.2f} | {1e3 * j['composite_predicted_s']:.2f} |"
+            want = (f"| {P} | {c} | {1e3 * j['composite_cpu_s_max_median']:.2f} | "
+                    f"{1e3 * j['composite_predicted_s_median']:.2f} |")
             if want not in md:
                 bad.append(f"compositor row {want} not in the report")
     sims = json.load(open(os.path.join(out, "runs", "simulate.json")))
