@@ -288,8 +288,8 @@ void renderFrame(Scene& s, Communicator& comm, Compositor* compositor, const Vie
         compositor->compositeFragments(comm, mine, owners, fragmentRects, width, height, f.image);
     f.bytesSent = double(comm.bytesSent() - before);
     f.times.composite = localWall + secondsSince(t);
-    // Work: CPU seconds less the seconds spun waiting (at least 0: a rank descheduled while it
-    // spun spun for less CPU time than the clock says).
+    // Work: CPU seconds less the CPU seconds spent waiting (both CPU clocks: a rank descheduled
+    // while it waited neither spun nor worked).
     f.times.compositeCpu = std::max(
         0.0, localCpu + processCpuSeconds() - cpu1 - spunLocal - (comm.spunSeconds() - spun1));
     // The model's time for this rank's clearing and blending here, at the costs it predicted

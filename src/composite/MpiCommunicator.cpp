@@ -22,12 +22,16 @@ namespace {
 // (P = 3, 4 on 2) the spinning rank took the core from the very partner it waited for. Waits
 // within a compositing round are mostly shorter than the spin (a partner encoding its frame);
 // sleeping from the first microseconds made every such wait a scheduler wake-up, which under
-// load measured alpha at 0.5 ms. Adds the seconds it spun to *spun.
+// load measured alpha at 0.5 ms. Adds the CPU seconds the thread spent waiting (spinning, and
+// the tries between sleeps) to *spun: the thread's CPU clock, not the wall clock, since a rank
+// descheduled while it spun (ranks outnumbering cores, a loaded machine) spun for less than the
+// wall clock says, and the compositing work (CPU less spun) came out as 0 (mpi_stages at load 7).
 constexpr double kSpinSeconds = 1e-3;
 template <typename Done>
 void waitUntil(Done&& done, double* spun) {
   if (done()) return;
   const auto t0 = Clock::now();
+  const double cpu0 = threadCpuSeconds();
   int sleepUs = 20;
   bool spinning = true;
   while (!done()) {
@@ -36,7 +40,7 @@ void waitUntil(Done&& done, double* spun) {
     std::this_thread::sleep_for(std::chrono::microseconds(sleepUs));
     sleepUs = std::min(sleepUs * 2, 500);
   }
-  *spun += spinning ? secondsSince(t0) : kSpinSeconds;
+  *spun += threadCpuSeconds() - cpu0;
 }
 
 void wait(MPI_Request& req, double* spun) {

@@ -23,7 +23,7 @@ inline void growOnce(Bytes& b, size_t atLeast) {
   if (b.capacity() >= atLeast) return;
   b.clear();
   b.reserve(2 * atLeast);
-  adviseHugePages(b.data(), b.capacity());
+  adviseGrownBuffer(b.data(), b.capacity());
   b.resize(b.capacity());
   b.clear();
 }
@@ -75,7 +75,7 @@ class Communicator {
   uint64_t bytesSent() const { return bytesSent_; }
   // Takes n bytes back out of bytesSent(): measureCosts' probes are not compositing traffic.
   void discountBytesSent(uint64_t n) { bytesSent_ -= n; }
-  // Seconds this rank has spent spinning (on its core, doing nothing) while it waited for a
+  // CPU seconds (the waiting thread's) this rank has spent spinning while it waited for a
   // message, a send or a collective since construction: the CPU time of waiting, which the
   // stats take out of the compositing CPU seconds. 0 where waits do not spin.
   double spunSeconds() const { return spunSeconds_; }
