@@ -114,7 +114,7 @@ void CostCalibration::update(Communicator& comm, CommCosts& costs) {
     NormalEquations e;
     for (const auto& f : frames_)
       for (const OpSample& s : f)
-        if (int(s.op) == k) e.add(s);
+        if (int(s.op) == k && !s.grew) e.add(s);
     double* p = pooled.data() + size_t(k) * kPer;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) p[3 * i + j] = e.a[i][j];

@@ -55,8 +55,9 @@ class CostCalibration {
   // chooses, from the same bits. The fit is of the mean cost: the slow operations of a steady
   // frame (a copy the kernel made slow, an operation on a core another rank shares) are part
   // of what a frame costs here, and a fit of the fast ones only predicted 0.4-0.6 of the
-  // measured work at P = 3, 4 (docs/perf.md). A kind no rank ran keeps its costs. Clears the
-  // ledger.
+  // measured work at P = 3, 4 (docs/perf.md). An operation during which a buffer grew
+  // (OpSample::grew: its first page faults, paid once) is not fitted. A kind no rank ran keeps
+  // its costs. Clears the ledger.
   void update(Communicator& comm, CommCosts& costs);
 
  private:

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/Clock.h"
+#include "core/HugePages.h"
 
 namespace br {
 
@@ -24,6 +25,7 @@ inline const char* costOpName(CostOp k) {
 struct OpSample {
   CostOp op;
   double n = 0, m = 0, seconds = 0;
+  bool grew = false;  // a buffer grew during it (buffersGrown): not fitted
 };
 
 // One rank's samples of one frame. Not shared between threads: the rank's compositing thread
@@ -31,23 +33,25 @@ struct OpSample {
 struct CostLedger {
   std::vector<OpSample> samples;
   void clear() { samples.clear(); }
-  void add(CostOp op, double n, double m, double seconds) {
-    samples.push_back({op, n, m, seconds});
+  void add(CostOp op, double n, double m, double seconds, bool grew = false) {
+    samples.push_back({op, n, m, seconds, grew});
   }
 };
 
-// Times one operation into `ledger` (when not null) in the thread's CPU time.
+// Times one operation into `ledger` (when not null) in the thread's CPU time, marked when a
+// buffer grew on this thread meanwhile.
 class OpTimer {
  public:
-  explicit OpTimer(CostLedger* l) : ledger_(l) {
+  explicit OpTimer(CostLedger* l) : ledger_(l), grown0_(buffersGrown()) {
     if (ledger_) t0_ = threadCpuSeconds();
   }
   void done(CostOp op, double n, double m = 0) {
-    if (ledger_) ledger_->add(op, n, m, threadCpuSeconds() - t0_);
+    if (ledger_) ledger_->add(op, n, m, threadCpuSeconds() - t0_, buffersGrown() != grown0_);
   }
 
  private:
   CostLedger* ledger_;
+  uint64_t grown0_;
   double t0_ = 0;
 };
 

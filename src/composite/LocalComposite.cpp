@@ -44,7 +44,7 @@ void resetWithinImage(PartialImage& buf, const Rect& r, const Rect& image) {
   if (buf.rgba.capacity() < floats) {
     buf.rgba.clear();
     buf.rgba.reserve(std::max(floats, size_t(image.area()) * 4));
-    adviseHugePages(buf.rgba.data(), buf.rgba.capacity() * sizeof(float));
+    adviseGrownBuffer(buf.rgba.data(), buf.rgba.capacity() * sizeof(float));
   }
   buf.reset(r);
 }

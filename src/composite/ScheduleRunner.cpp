@@ -139,8 +139,11 @@ void runSchedule(Communicator& comm, const Schedule& s,
   };
   auto recv = [&](int from, int tag) {
     const double before = comm.recvWorkSeconds();
+    const uint64_t grown = buffersGrown();
     Bytes f = comm.recv(from, tag);
-    if (ledger) ledger->add(CostOp::Recv, double(f.size()), 0, comm.recvWorkSeconds() - before);
+    if (ledger)
+      ledger->add(CostOp::Recv, double(f.size()), 0, comm.recvWorkSeconds() - before,
+                  buffersGrown() != grown);
     return f;
   };
   auto blend = [&](const Bytes& f, const Rect& R, PixelView dst, bool inFront) {

@@ -23,4 +23,19 @@ inline void adviseHugePages(void* data, size_t bytes) {
 #endif
 }
 
+// How many buffers this thread has grown: a buffer that grows is a fresh allocation whose pages
+// its first writes fault in, at a cost no later use of it pays (a 10 MB receive buffer grown in a
+// P = 2 reduce frame doubled that frame's compositing work, 5 -> 11 ms). The cost ledger marks an
+// operation during which one grew (OpSample::grew), and the calibration leaves it out of its fit.
+inline uint64_t& buffersGrown() {
+  static thread_local uint64_t n = 0;
+  return n;
+}
+
+// The buffer [data, data + bytes) was just allocated to grow: advised for huge pages and counted.
+inline void adviseGrownBuffer(void* data, size_t bytes) {
+  ++buffersGrown();
+  adviseHugePages(data, bytes);
+}
+
 }  // namespace br

@@ -16,7 +16,7 @@ inline void assignZeroed(std::vector<float>& v, size_t n) {
   if (v.capacity() < n) {
     std::vector<float>().swap(v);
     v.reserve(n);
-    adviseHugePages(v.data(), n * sizeof(float));
+    adviseGrownBuffer(v.data(), n * sizeof(float));
   }
   v.assign(n, 0.0f);
 }

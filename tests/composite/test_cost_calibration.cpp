@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "composite/ThreadRanks.h"
+#include "core/Communicator.h"
+#include "core/Image.h"
 
 namespace br {
 namespace {
@@ -101,6 +103,47 @@ TEST(CostCalibration, FitsTheMeanCostAfterTheWarmUpAndAgreesOnEveryRank) {
     EXPECT_EQ(c.op[int(CostOp::Scan)].perN, 7e-9);
     EXPECT_EQ(c.calibratedFrames, 3);
   }
+}
+
+// An operation during which a buffer grew pays that buffer's first page faults, which no later
+// frame pays: OpTimer marks it (growOnce, assignZeroed and resetWithinImage all count a growth)
+// and the fit leaves it out, so one frame whose receive grew a 10 MB buffer does not raise the
+// predictions of the next eight. Its time still counts where the frame's work is measured.
+TEST(CostCalibration, AnOperationDuringWhichABufferGrewIsNotFitted) {
+  CostLedger ledger;
+  Bytes b;
+  {
+    OpTimer t(&ledger);
+    growOnce(b, 1 << 20);  // grows: marked
+    t.done(CostOp::Recv, 1 << 20);
+  }
+  {
+    OpTimer t(&ledger);
+    growOnce(b, 1 << 20);  // holds it already: not marked
+    t.done(CostOp::Recv, 1 << 20);
+  }
+  std::vector<float> v;
+  {
+    OpTimer t(&ledger);
+    assignZeroed(v, 1000);
+    t.done(CostOp::Clear, 250);
+  }
+  ASSERT_EQ(ledger.samples.size(), 3u);
+  EXPECT_TRUE(ledger.samples[0].grew);
+  EXPECT_FALSE(ledger.samples[1].grew);
+  EXPECT_TRUE(ledger.samples[2].grew);
+
+  runThreadRanks(2, [&](Communicator& comm) {
+    CostCalibration cal(8, 0);
+    CommCosts costs;
+    for (int frame = 0; frame < 4; ++frame) {
+      for (double n : {1e4, 1e5, 1e6}) cal.ledger().add(CostOp::Copy, n, 0, 1e-9 * n);
+      if (frame == 1) cal.ledger().add(CostOp::Copy, 1e6, 0, 5e-3, true);  // a grown buffer
+      cal.update(comm, costs);
+    }
+    EXPECT_NEAR(costs.op[int(CostOp::Copy)].perN, 1e-9, 1e-15);
+    EXPECT_NEAR(costs.op[int(CostOp::Copy)].fixed, 0, 1e-12);
+  });
 }
 
 // The start-up rehearsal composites a synthetic frame on every rank and fits the op costs from
