@@ -23,24 +23,29 @@ namespace {
 // within a compositing round are mostly shorter than the spin (a partner encoding its frame);
 // sleeping from the first microseconds made every such wait a scheduler wake-up, which under
 // load measured alpha at 0.5 ms. Adds the CPU seconds the thread spent waiting (spinning, and
-// the tries between sleeps) to *spun: the thread's CPU clock, not the wall clock, since a rank
-// descheduled while it spun (ranks outnumbering cores, a loaded machine) spun for less than the
-// wall clock says, and the compositing work (CPU less spun) came out as 0 (mpi_stages at load 7).
-constexpr double kSpinSeconds = 1e-3;
+// the tries between sleeps) to *spun: by the wall clock for the first kWallSeconds (a wait that
+// short was not descheduled: a scheduling quantum is milliseconds), by the thread's CPU clock
+// after that. Wall clock alone counted the time a rank sat descheduled while it spun as spun,
+// and the compositing work (CPU less spun) came out as 0 where ranks outnumber cores under load
+// (mpi_stages at load 7); the CPU clock alone is a system call here (~1.2 us), and two of them in
+// every wait raised the communicator's alpha from 0.6 to 2.1 us.
+constexpr double kSpinSeconds = 1e-3, kWallSeconds = 20e-6;
 template <typename Done>
 void waitUntil(Done&& done, double* spun) {
   if (done()) return;
   const auto t0 = Clock::now();
-  const double cpu0 = threadCpuSeconds();
+  double cpu0 = -1;  // the thread's CPU clock once the wait has passed kWallSeconds
   int sleepUs = 20;
   bool spinning = true;
   while (!done()) {
-    if (spinning && secondsSince(t0) < kSpinSeconds) continue;
+    const double waited = secondsSince(t0);
+    if (cpu0 < 0 && waited >= kWallSeconds) cpu0 = threadCpuSeconds();
+    if (spinning && waited < kSpinSeconds) continue;
     spinning = false;
     std::this_thread::sleep_for(std::chrono::microseconds(sleepUs));
     sleepUs = std::min(sleepUs * 2, 500);
   }
-  *spun += threadCpuSeconds() - cpu0;
+  *spun += cpu0 < 0 ? secondsSince(t0) : kWallSeconds + (threadCpuSeconds() - cpu0);
 }
 
 void wait(MPI_Request& req, double* spun) {
