@@ -13,8 +13,11 @@
 # sharing and not compositing, so the verdict is on CPU seconds for every P and the wall time
 # (composite_s_max) is shown beside it. Met: predicted within 20% of measured; auto within 10%
 # of the fastest compositor's measured; alpha and beta within 2x of the ping-pong.
+# Every run is repeated REPS times, the compositors alternating within each repetition, and each
+# figure is the median over the repetitions: from one job to the next the same compositor's
+# median moved by 10% on this shared machine, as much as auto's margin.
 # Usage: bench/cost_report.sh [BUILD_DIR] [FRAMES]   (default build/release, 10)
-# Environment: PS (default "2 3 4"), CS (default every compositor and auto).
+# Environment: PS (default "2 3 4"), CS (default every compositor and auto), REPS (default 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bd=$(readlink -f "${1:-build/release}")
@@ -33,19 +36,21 @@ for p in ${PS:-2 3 4}; do
   # The plain MPI ping-pong in a job of the same P and flags (ranks 0 and 1; the others wait):
   # Open MPI yields in its waits once ranks outnumber cores, which the link then costs.
   "${run[@]}" "$p" "$bd/bench/brickray_mpi_pingpong" 200 >"$out/pingpong-$p.txt"
-  for c in ${CS:-direct-send binary-swap radix-k tree reduce auto}; do
-    "${run[@]}" "$p" "$bd/brickray" bench builtin:marschner-lobb:256 --size 1024x933 --threads 1 \
-      --frames "$frames" -q --force --compositor "$c" --stats "$out/$p-$c.json"
-    # The simulator on the local model, replaying the run's calibration and last layout.
-    if [ "$c" != auto ]; then
-      "$bd/brickray" simulate --ranks "$p" --image 1024x933 --compositor "$c" --network \
-        bench/networks/local.json --calibration "$out/$p-$c.json" --json >"$out/$p-$c.sim"
-    fi
+  for rep in $(seq "${REPS:-3}"); do
+    for c in ${CS:-direct-send binary-swap radix-k tree reduce auto}; do
+      "${run[@]}" "$p" "$bd/brickray" bench builtin:marschner-lobb:256 --size 1024x933 --threads 1 \
+        --frames "$frames" -q --force --compositor "$c" --stats "$out/$p-$c-$rep.json"
+      # The simulator on the local model, replaying the run's calibration and last layout.
+      if [ "$c" != auto ]; then
+        "$bd/brickray" simulate --ranks "$p" --image 1024x933 --compositor "$c" --network \
+          bench/networks/local.json --calibration "$out/$p-$c-$rep.json" --json >"$out/$p-$c-$rep.sim"
+      fi
+    done
   done
 done
 echo "load $(cut -d' ' -f1 /proc/loadavg) at the end"
 python3 - "$out" "$cores" <<'PY'
-import glob, json, os, sys
+import glob, json, os, statistics, sys
 out, cores = sys.argv[1], int(sys.argv[2])
 ping = {}  # by P: plain MPI's least one-way time at 8 B and bandwidth at 1 MiB
 for path in glob.glob(os.path.join(out, "pingpong-*.txt")):
@@ -56,14 +61,27 @@ for path in glob.glob(os.path.join(out, "pingpong-*.txt")):
         if f and f[0].isdigit():
             rows[int(f[0])] = (float(f[7]), float(f[8]))  # least one-way s, least B/s
     ping[p] = (rows[8][0], rows[1 << 20][1])
+# Per P and compositor, the median over the repetitions of each figure; auto's pick is the one
+# most of its repetitions ended on.
+reps = {}
+for path in glob.glob(os.path.join(out, "*-*-*.json")):
+    p, rest = os.path.basename(path)[:-5].split("-", 1)
+    c = rest.rsplit("-", 1)[0]
+    reps.setdefault((int(p), c), []).append(json.load(open(path)))
 runs = {}
-for path in glob.glob(os.path.join(out, "*-*.json")):
-    p, c = os.path.basename(path)[:-5].split("-", 1)
-    runs[(int(p), c)] = json.load(open(path))
-sims = {}
-for path in glob.glob(os.path.join(out, "*-*.sim")):
-    p, c = os.path.basename(path)[:-4].split("-", 1)
-    sims[(int(p), c)] = json.load(open(path))["seconds"]
+for key, js in reps.items():
+    j = {k: statistics.median(x[k] for x in js) for k in
+         ("composite_cpu_s_max_median", "composite_s_max", "composite_predicted_s_median",
+          "cost_alpha_s", "cost_bytes_per_s")}
+    picks = [x["compositor"] for x in js]
+    j["compositor"] = max(set(picks), key=picks.count)
+    runs[key] = j
+sim_reps = {}
+for path in glob.glob(os.path.join(out, "*-*-*.sim")):
+    p, rest = os.path.basename(path)[:-4].split("-", 1)
+    sim_reps.setdefault((int(p), rest.rsplit("-", 1)[0]), []).append(
+        json.load(open(path))["seconds"])
+sims = {k: statistics.median(v) for k, v in sim_reps.items()}
 print("\nping-pong (plain MPI, ranks 0 and 1 of a P-rank job, least of 200 round trips): " +
       ", ".join(f"P = {p}: alpha {a * 1e6:.2f} us (8 B), beta {b / 1e9:.2f} GB/s (1 MiB)"
                 for p, (a, b) in sorted(ping.items())) + "\n")
@@ -97,7 +115,7 @@ for (p, c) in sorted(runs, key=lambda k: (k[0], k[1] == "auto", k[1])):
           f"{b / 1e9:.2f} ({b / beta_mpi:.2f}x) |")
 print(f"\npredicted within 20% of measured CPU: {met} of {total}; simulated within 20%: "
       f"{sim_met} of {sim_total}; alpha and beta within 2x of the ping-pong: {ab_ok} of "
-      f"{ab_total} runs\n")
+      f"{ab_total} runs (each the median of {max(len(v) for v in reps.values())} jobs)\n")
 print("| P | auto picked | its CPU ms | fastest | its CPU ms | auto / fastest | within 10% |")
 print("|---|---|---|---|---|---|---|")
 for p in sorted({k[0] for k in runs}):
