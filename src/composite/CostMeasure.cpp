@@ -65,6 +65,11 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   const double encode = perPixel([&] { frame = encodeSparse(b, b.rect, std::move(frame)); });
   const double copy = perPixel([&] { copyPixels(b, viewOf(a), a.rect); });
   v[3] = 0.5 * (encode + copy);
+  // Every rank has finished those before the first pair starts: a rank that shared a core with
+  // a pair's rank and was still blending when the pair started ping-ponging took the core from it
+  // (alpha 5-8 us at P = 3 on 2 cores in about one job of three, against 1.0-1.1 us).
+  double ready = 0;
+  comm.allreduceMax(&ready, 1);
   // At most the first kPairs pairs, one after the other: more would make start-up linear in P
   // (6 ms a pair) for pairs that, two neighbours each, share the first ones' kind of link.
   constexpr int kPairs = 4;
