@@ -11,14 +11,18 @@ namespace br {
 
 class SparePool {
  public:
-  // At most `keep` buffers: a round's messages in and out, at the rank counts brickray runs.
+  // Keeps at least `keep` buffers, and as many as were ever out at once (sized but not yet
+  // recycled): the messages a rank has in flight in a frame, which with fragments are many
+  // (direct-send with 16 at P = 4: 20-30 a rank). A fixed 8 dropped most of them every frame,
+  // to be allocated and faulted in again in the next one.
   explicit SparePool(size_t keep = 8) : keep_(keep) {}
 
-  // Keeps b (its contents are dropped), the largest `keep` of all kept.
+  // Keeps b (its contents are dropped), the largest of all kept beyond that number.
   void recycle(Bytes b) {
+    if (out_ > 0) --out_;
     if (b.capacity() == 0) return;
     spares_.push_back(std::move(b));
-    if (spares_.size() > keep_)
+    if (spares_.size() > std::max(keep_, peakOut_))
       spares_.erase(std::min_element(spares_.begin(), spares_.end(),
                                      [](auto& x, auto& y) { return x.capacity() < y.capacity(); }));
   }
@@ -39,17 +43,16 @@ class SparePool {
     return b;
   }
 
-  // A buffer of exactly n bytes for a message, sent or received (its contents unspecified). One
-  // that must grow grows to twice the largest message so far, not twice this one: the messages
-  // of a schedule vary in size
-  // from frame to frame, and a buffer grown to fit each was a fresh allocation whose pages the
-  // receive faulted in again (5-12 ms of a P = 2 direct-send frame). One that holds n stays as
-  // it is: growing every small one to the largest size allocated and faulted in megabytes for a
-  // 17 KB message, about once a frame (direct-send's compositing 12 -> 6 ms at P = 2).
+  // A buffer of exactly n bytes for a message, sent or received (its contents unspecified): the
+  // smallest kept buffer that holds n as it is, else one grown to twice n (growOnce: the
+  // slightly larger messages of the next frames fit in it). Twice the largest message so far,
+  // as this grew to before, made every small message that found the spares taken (direct-send
+  // with 16 fragments keeps more messages in flight than were kept) allocate and fault in 7.6 MB
+  // for a few KB: 10-40 ms of a P = 4 frame, on some rank in most frames.
   Bytes sized(size_t n) {
-    largest_ = std::max(largest_, n);
     Bytes b = take(n);
-    if (b.capacity() < n) growOnce(b, largest_);
+    if (b.capacity() < n) growOnce(b, n);
+    peakOut_ = std::max(peakOut_, ++out_);
     b.resize(n);  // within the capacity: no allocation, no page faults
     return b;
   }
@@ -58,8 +61,8 @@ class SparePool {
 
  private:
   size_t keep_;
+  size_t out_ = 0, peakOut_ = 0;  // buffers sized and not yet recycled: now, and at most
   std::vector<Bytes> spares_;
-  size_t largest_ = 0;  // the largest message so far
 };
 
 }  // namespace br

@@ -275,7 +275,7 @@ TEST(SparePool, KeepsTheLargest) {
 
 // The receive bug of session 16: after a large message, each small one was grown to twice the
 // largest (megabytes allocated and faulted in for 17 KB). A small one now keeps its buffer;
-// one no buffer holds grows to twice the largest so far.
+// one no buffer holds grows to twice its own size, however large the messages before it.
 TEST(SparePool, ASmallReceiveAfterALargeOneKeepsItsSmallBuffer) {
   SparePool pool;
   Bytes big = pool.sized(1 << 20);
@@ -291,6 +291,24 @@ TEST(SparePool, ASmallReceiveAfterALargeOneKeepsItsSmallBuffer) {
   EXPECT_EQ(got.size(), 17000u);
   Bytes larger = pool.sized(3 << 20);  // holds none: the largest spare grows to 2 x 3 MiB
   EXPECT_GE(larger.capacity(), size_t(6) << 20);
+  Bytes fresh = pool.sized(5000);  // the spares are taken: a fresh one of 2 x 5000, not 12 MiB
+  EXPECT_EQ(fresh.size(), 5000u);
+  EXPECT_LT(fresh.capacity(), size_t(1) << 20);
+}
+
+// Direct-send with 16 fragments keeps some 20-30 messages a rank in flight: all of them come
+// back to the pool, and a frame like the last one takes them again without growing any.
+TEST(SparePool, KeepsAFramesMessagesInFlight) {
+  SparePool pool;
+  auto frame = [&] {
+    std::vector<Bytes> inFlight;
+    for (int i = 0; i < 30; ++i) inFlight.push_back(pool.sized(size_t(1000 + 100 * i)));
+    for (Bytes& b : inFlight) pool.recycle(std::move(b));
+  };
+  frame();
+  const uint64_t grown = buffersGrown();
+  frame();
+  EXPECT_EQ(buffersGrown(), grown);
 }
 
 }  // namespace
