@@ -89,6 +89,18 @@ void MacrocellGrid::classify(float uScale, float uBias, const OpacityRangeQuery&
     int j1 = std::min(int(std::floor(u1 * (N - 1))) + 2, N - 1);
     active[i] = q.max(j0, j1) > 0.0f ? kFar : 0;
   }
+  inactive = {};
+  for (int64_t z = 0, i = 0; z < counts.z; ++z)
+    for (int64_t y = 0; y < counts.y; ++y)
+      for (int64_t x = 0; x < counts.x; ++x, ++i) {
+        if (active[size_t(i)]) continue;
+        const Vec3i m{x, y, z};
+        if (inactive.empty()) inactive = {m, m};
+        for (int a = 0; a < 3; ++a) {
+          inactive.lo[a] = std::min(inactive.lo[a], m[a]);
+          inactive.hi[a] = std::max(inactive.hi[a], m[a] + 1);
+        }
+      }
   markReach();
 }
 

@@ -27,6 +27,8 @@ class MacrocellGrid {
   // less than active[i] macrocells away on each axis may contribute too: a ray jumps across them.
   std::vector<uint8_t> active;
   static constexpr uint8_t kFar = 255;
+  // Per frame: the macrocells [lo, hi) that hold every inactive one (empty when none is).
+  Box3i inactive;
 
  private:
   void markReach();

@@ -11,11 +11,13 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-void MacrocellWalk::start(const MarchParams& p, const Ray& r, double t0, double t1, double phi) {
+void MacrocellWalk::start(const MarchParams& p, const Ray& r, double t0, double t1, double phi,
+                          bool allActive) {
   p_ = &p;
+  active_ = allActive ? nullptr : p.active;
   t_ = t0, t1_ = t1, phi_ = phi;
   done_ = false;
-  if (!p.active) return;
+  if (!active_) return;
   for (int a = 0; a < 3; ++a) {
     // The entry point lies on the box; clamping puts it in the box's outermost macrocell.
     const double w = r.o[a] + t0 * r.d[a];
@@ -88,7 +90,7 @@ bool MacrocellWalk::jump(int r) {
 
 bool MacrocellWalk::run(double& ta, double& tb) {
   if (done_) return false;
-  const uint8_t* active = p_->active;
+  const uint8_t* active = active_;
   if (!active) {
     ta = t_, tb = t1_, done_ = true;
     return true;

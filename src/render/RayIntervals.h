@@ -28,7 +28,9 @@ inline int64_t latticeCeil(double t, double dt, double phi) {
 // skipped samples are always transparent.
 class MacrocellWalk {
  public:
-  void start(const MarchParams& p, const Ray& r, double t0, double t1, double phi);
+  // allActive: the segment meets active macrocells only (one interval, no walk).
+  void start(const MarchParams& p, const Ray& r, double t0, double t1, double phi,
+             bool allActive = false);
   bool next(LatticeInterval& out);
 
  private:
@@ -36,6 +38,7 @@ class MacrocellWalk {
   bool advance();
   bool jump(int r);
   const MarchParams* p_ = nullptr;
+  const uint8_t* active_ = nullptr;        // p.active, or nullptr without a walk
   double tNext_[3] = {}, tDelta_[3] = {};  // next face crossing per axis, and its step
   double invDelta_[3] = {};
   int64_t m_[3] = {}, step_[3] = {}, indexStep_[3] = {}, index_ = 0;

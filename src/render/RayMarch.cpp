@@ -499,7 +499,15 @@ void StartLane(const MarchParams& p, Packet<N>& P, size_t i, int px, int py) {
   if (!Slab(r, p.boxLo, p.boxHi, t0, t1)) return;
   double phi = p.jitter ? PixelPhase(px, py) : 0.0;
   if (p.localLattice) phi = t0 / p.dt - std::floor(t0 / p.dt);
-  P.walk[i].start(p, r, t0, t1, phi);
+  // With skipping, a segment that misses the inactive macrocells' box needs no walk.
+  bool allActive = !p.active;
+  if (!allActive && p.missInactive) {
+    Ray seg = r;
+    seg.tmin = t0, seg.tmax = t1;
+    double s0, s1;
+    allActive = !Slab(seg, p.inactiveLo, p.inactiveHi, s0, s1);
+  }
+  P.walk[i].start(p, r, t0, t1, phi, allActive);
   P.px[i] = px, P.py[i] = py;
   P.r[i] = P.g[i] = P.b[i] = 0, P.tr[i] = 1;
   LatticeInterval iv;

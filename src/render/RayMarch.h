@@ -33,8 +33,15 @@ struct MarchParams {
   double cellLo[3] = {0, 0, 0}, spacing[3] = {1, 1, 1};  // world position of split cell 0
   int64_t ownedLo[3] = {0, 0, 0}, ownedHi[3] = {0, 0, 0};
   bool zonal = false;
-  const uint8_t* active = nullptr;  // macrocell flags, nullptr: no skipping
+  // Macrocell flags (MacrocellGrid::active), nullptr: no skipping, or no macrocell inactive.
+  const uint8_t* active = nullptr;
   int32_t mcCount[3] = {0, 0, 0};
+  // With `active`: the world box of the macrocells that hold every inactive one, one macrocell
+  // wider on every side. A ray that misses it meets active macrocells only, however the walk's
+  // crossings round, so its one interval is its whole segment, without the walk. False
+  // missInactive: the box holds the owned box, every ray walks.
+  double inactiveLo[3] = {0, 0, 0}, inactiveHi[3] = {0, 0, 0};
+  bool missInactive = false;
   int32_t mcCells = 8;
   // Sampling and classification.
   double dt = 1;

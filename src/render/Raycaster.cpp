@@ -92,7 +92,18 @@ MarchParams marchParams(const Brick& b, const MacrocellGrid* cells, const Volume
   p.strideZ = sz.z > 1 ? int32_t(sz.x * sz.y) : 0;
   p.zonal = info.centering == Centering::Zonal;
   p.mcCells = MacrocellGrid::kCellsPerMacrocell;
-  if (cells) p.active = cells->active.data();
+  if (cells && !cells->inactive.empty()) {
+    p.active = cells->active.data();
+    for (int a = 0; a < 3; ++a) {
+      const int64_t M = p.mcCells;
+      const int64_t c0 = p.ownedLo[a] + (cells->inactive.lo[a] - 1) * M,
+                    c1 = p.ownedLo[a] + (cells->inactive.hi[a] + 1) * M;
+      p.inactiveLo[a] = p.cellLo[a] + double(c0) * p.spacing[a];
+      p.inactiveHi[a] = p.cellLo[a] + double(c1) * p.spacing[a];
+      p.missInactive =
+          p.missInactive || p.inactiveLo[a] > p.boxLo[a] || p.inactiveHi[a] < p.boxHi[a];
+    }
+  }
   p.dt = fs.dt;
   p.uScale = fs.uScale;
   p.uBias = fs.uBias;

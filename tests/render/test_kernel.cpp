@@ -156,6 +156,56 @@ TEST(Kernel, SkippingSavesSamplesAndKeepsEveryBit) {
   }
 }
 
+// An empty ball in a volume that is visible everywhere else: the inactive macrocells' box is a
+// small part of the grid, so most rays take their whole segment as one interval without the walk
+// (MarchParams::inactiveLo) and the rays that pass near the ball walk around it. A ray that skips
+// the walk only takes transparent samples more, so the image cannot tell: the samples must be the
+// same as when every ray walks (the box widened to everything), which the box's margin of one
+// macrocell guarantees. Against no skipping at all: the same image, fewer samples.
+TEST(Kernel, RaysMissingTheInactiveMacrocellsNeedNoWalk) {
+  const Vec3i n{70, 64, 68};
+  auto ball = [n](int64_t x, int64_t y, int64_t z) {
+    const double dx = double(x) - 0.6 * double(n.x), dy = double(y) - 0.45 * double(n.y),
+                 dz = double(z) - 0.5 * double(n.z);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz) / double(n.x);
+    return r < 0.3 ? 0.0 : 0.65 + 0.3 * std::cos(11.0 * r);  // u >= 0.35 outside: active
+  };
+  for (Centering c : {Centering::Nodal, Centering::Zonal}) {
+    const OneBrick s = makeBrick(n, c, ScalarType::Float32, ball);
+    for (int mode = 0; mode < 4; ++mode) {
+      Shot shot;
+      shot.rs.shade = mode == 1;
+      shot.perspective = mode != 2;
+      shot.rs.ert = mode == 3 ? 0.99 : 1.0;
+      shot.azimuth = 10 + 35 * mode, shot.elevation = 25 - 20 * mode;
+      shot.width = 73, shot.height = 59;
+      const FrameSampling fs = prepareSampling(s.tf, s.tf.lo, s.tf.hi, s.info, shot.rs);
+      MacrocellGrid cells(s.brick, s.info);
+      classifyMacrocells(cells, fs);
+      ASSERT_FALSE(cells.inactive.empty());
+      EXPECT_LT(cells.inactive.count(), cells.counts.product() / 8);
+      const Camera cam = cameraFor(s, shot);
+      MarchParams p = marchParams(s.brick, &cells, s.info, cam, fs, shot.rs);
+      Result some, walked;
+      some.image.reset(screenRect(s.brick.world, cam));
+      walked.image.reset(some.image.rect);
+      marchTile(p, some.image.rect, some.image, some.stats, shot.rs.simd);
+      for (int a = 0; a < 3; ++a) p.inactiveLo[a] = -1e300, p.inactiveHi[a] = 1e300;
+      marchTile(p, walked.image.rect, walked.image, walked.stats, shot.rs.simd);
+      shot.rs.skipEmpty = false;
+      const Result all = render(s, shot);
+      ASSERT_GT(maxAlpha(all.image), 0.2) << "mode " << mode;
+      const Comparison cmp = compare(all.image, some.image);
+      EXPECT_TRUE(cmp.same) << "mode " << mode << " " << centeringName(c) << ": differs by up to "
+                            << cmp.maxDiff;
+      EXPECT_TRUE(compare(walked.image, some.image).same) << "mode " << mode;
+      EXPECT_EQ(walked.stats.samples, some.stats.samples) << "mode " << mode;
+      EXPECT_LT(some.stats.samples, all.stats.samples) << "mode " << mode;
+      EXPECT_EQ(all.stats.rays, some.stats.rays);
+    }
+  }
+}
+
 // A kernel setting that must not change a value: the shells volume (float32 and uint8) in
 // three modes (raw, shaded, jittered or with termination), rendered with `a` and with `b` applied
 // to the settings, gives the same image bit for bit and the same sample count.
