@@ -534,8 +534,9 @@ void FinishLane(Packet<N>& P, size_t i, PartialImage& out) {
 // own ray's lattice. The M packets are independent chains in one loop iteration, for the loads of
 // one to overlap the arithmetic of the other (M = 2 measured slower than 1, docs/perf.md); a lane
 // computes the same operations in the same order whatever M, so the image is the same bit for bit.
-// A lane whose interval ends moves to its ray's next interval; a lane whose ray ends takes the
-// tile's next ray at once (refill: +5% over waiting for the packet's others, docs/perf.md).
+// Once every lane has ended its interval or ray, each lane moves to its ray's next interval or
+// takes the tile's next ray (waiting for the packet's others: +10-15% over refilling a lane at
+// once, which the gathers of the first kernel had favoured by 5%, docs/perf.md).
 template <typename T, bool kShade, size_t M, bool kPrefetch, class D>
 void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   using V = hn::Vec<D>;
@@ -574,6 +575,7 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
     V light[M][3];
     Mask live[M];
     bool any = false;
+    size_t idle = 0;  // lanes without a live ray (only once the tile has no ray left)
     for (size_t j = 0; j < M; ++j) {
       const size_t o = j * N;
       ox[j] = hn::Load(d, P.ox + o), oy[j] = hn::Load(d, P.oy + o), oz[j] = hn::Load(d, P.oz + o);
@@ -585,10 +587,16 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
       light[j][2] = hn::Load(d, P.lz + o);
       live[j] = hn::And(hn::Lt(k[j], kEnd[j]), hn::Gt(Tr[j], tEndV));
       any = any || !hn::AllFalse(d, live[j]);
+      idle += N - hn::CountTrue(d, live[j]);
     }
+    // While the tile has rays left, the packets march until all their lanes have ended: the
+    // lanes then start together on neighbouring pixels, whose samples share cache lines (a lane
+    // refilled at once goes its own way; docs/perf.md). After the tile's last ray, every end is
+    // an event, for a lane to move on to its next interval.
+    const size_t batch = more ? L : idle + 1;
     uint64_t samples = 0;
     while (any) {
-      bool event = false;
+      size_t ended = 0;
       any = false;
       for (size_t j = 0; j < M; ++j) {
         const V px = hn::MulAdd(k[j], sx[j], ox[j]), py = hn::MulAdd(k[j], sy[j], oy[j]),
@@ -603,11 +611,12 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
         samples += hn::CountTrue(d, live[j]);
         k[j] = hn::Add(k[j], one);
         const Mask still = hn::And(hn::Lt(k[j], kEnd[j]), hn::Gt(Tr[j], tEndV));
-        event = event || !hn::AllFalse(d, hn::AndNot(still, live[j]));
         live[j] = still;
-        any = any || !hn::AllFalse(d, still);
+        const size_t n = hn::CountTrue(d, still);
+        ended += N - n;
+        any = any || n > 0;
       }
-      if (event) break;  // a lane's interval or ray ended
+      if (ended >= batch) break;
     }
     st.samples += samples;
     for (size_t j = 0; j < M; ++j) {
