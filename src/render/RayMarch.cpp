@@ -489,14 +489,131 @@ struct PixelOrder {
   }
 };
 
+#ifndef BR_NO_CONTRACT
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC fuses a multiply and an add of vectors into one FMA unless told not to (clang does not
+// fuse across intrinsics).
+#define BR_NO_CONTRACT __attribute__((optimize("fp-contract=off")))
+#else
+#define BR_NO_CONTRACT
+#endif
+#endif
+
+// The tile's next rays in packet order, C at a time: the camera's rays through the pixel centres
+// and their slabs through the owned box, computed in double vectors by the operations of
+// Camera::ray and Slab in their order (no contraction: the same bits as those).
+template <class D>
+class TileRays {
+ public:
+  using DD = hn::CappedTag<double, hn::MaxLanes(D())>;
+  static constexpr size_t C = 64;
+  static_assert(C % hn::MaxLanes(DD()) == 0, "whole vectors of rays");
+  TileRays(const MarchParams& p, const Rect& tile, int pw, int ph)
+      : p_(p), tile_(tile), order_(tile, pw, ph) {}
+  // The next position's pixel, ray and segment in the box (hit false: it misses the box, or the
+  // position is outside the tile); false when the tile has no position left.
+  bool next(int& x, int& y, Ray& r, double& t0, double& t1, bool& hit) {
+    if (at_ == n_ && !fill()) return false;
+    const size_t j = at_++;
+    x = x_[j], y = y_[j];
+    for (int a = 0; a < 3; ++a) r.o[a] = o_[a][j], r.d[a] = d_[a][j];
+    r.tmin = tmin_[j], r.tmax = tmax_[j];
+    t0 = t0_[j], t1 = t1_[j];
+    hit = x < tile_.x1 && y < tile_.y1 && t0 < t1;
+    return true;
+  }
+
+ private:
+  BR_NO_CONTRACT bool fill() {
+    n_ = at_ = 0;
+    int x, y;
+    while (n_ < C && order_.next(x, y)) x_[n_] = x, y_[n_] = y, ++n_;
+    if (n_ == 0) return false;
+    const DD dd;
+    using VD = hn::Vec<DD>;
+    const Camera& cam = *p_.camera;
+    constexpr size_t K = hn::MaxLanes(dd);
+    for (size_t b = 0; b < n_; b += K) {
+      HWY_ALIGN double px[K], py[K];
+      for (size_t l = 0; l < K; ++l) {
+        const size_t j = std::min(b + l, n_ - 1);
+        px[l] = x_[j] + 0.5, py[l] = y_[j] + 0.5;
+      }
+      const VD two = hn::Set(dd, 2.0), one = hn::Set(dd, 1.0);
+      const VD sx =
+          hn::Mul(hn::Sub(hn::Mul(hn::Div(hn::Sub(hn::Load(dd, px), hn::Set(dd, cam.panX)),
+                                          hn::Set(dd, double(cam.width))),
+                                  two),
+                          one),
+                  hn::Set(dd, cam.halfWidth));
+      const VD sy =
+          hn::Mul(hn::Sub(one, hn::Mul(hn::Div(hn::Add(hn::Load(dd, py), hn::Set(dd, cam.panY)),
+                                               hn::Set(dd, double(cam.height))),
+                                       two)),
+                  hn::Set(dd, cam.halfHeight));
+      VD o[3], dir[3], tmin, tmax;
+      const double along = cam.perspective ? cam.distance : cam.zNear;
+      for (int a = 0; a < 3; ++a) {
+        // (eye + forward * along + right * sx + up * sy)[a], in Vec3's order
+        const VD q = hn::Add(hn::Add(hn::Set(dd, cam.eye[a] + cam.forward[a] * along),
+                                     hn::Mul(hn::Set(dd, cam.right[a]), sx)),
+                             hn::Mul(hn::Set(dd, cam.up[a]), sy));
+        if (cam.perspective)
+          o[a] = hn::Set(dd, cam.eye[a]), dir[a] = hn::Sub(q, hn::Set(dd, cam.eye[a]));
+        else
+          o[a] = q, dir[a] = hn::Set(dd, cam.forward[a]);
+      }
+      if (cam.perspective) {
+        // normalize(): v * (1 / |v|) where |v| > 0; then t to the clip planes along forward
+        const VD len = hn::Sqrt(hn::Add(hn::Add(hn::Mul(dir[0], dir[0]), hn::Mul(dir[1], dir[1])),
+                                        hn::Mul(dir[2], dir[2])));
+        const auto pos = hn::Gt(len, hn::Zero(dd));
+        const VD inv = hn::Div(one, len);
+        for (auto& v : dir) v = hn::IfThenElse(pos, hn::Mul(v, inv), v);
+        const VD c = hn::Add(hn::Add(hn::Mul(dir[0], hn::Set(dd, cam.forward[0])),
+                                     hn::Mul(dir[1], hn::Set(dd, cam.forward[1]))),
+                             hn::Mul(dir[2], hn::Set(dd, cam.forward[2])));
+        tmin = hn::Div(hn::Set(dd, cam.zNear), c), tmax = hn::Div(hn::Set(dd, cam.zFar), c);
+      } else {
+        tmin = hn::Zero(dd), tmax = hn::Set(dd, cam.zFar - cam.zNear);
+      }
+      // Slab(): per axis, a ray parallel to the faces is in or out; std::max and std::min's
+      // choice on ties is kept by selects.
+      VD t0 = tmin, t1 = tmax;
+      auto out = hn::Lt(t1, t0);  // false
+      for (int a = 0; a < 3; ++a) {
+        const VD lo = hn::Set(dd, p_.boxLo[a]), hi = hn::Set(dd, p_.boxHi[a]);
+        const auto flat = hn::Eq(dir[a], hn::Zero(dd));
+        out = hn::Or(out, hn::And(flat, hn::Or(hn::Lt(o[a], lo), hn::Ge(o[a], hi))));
+        const VD inv = hn::Div(one, hn::IfThenElse(flat, one, dir[a]));
+        VD ta = hn::Mul(hn::Sub(lo, o[a]), inv), tb = hn::Mul(hn::Sub(hi, o[a]), inv);
+        const auto swap = hn::Gt(ta, tb);
+        const VD ta2 = hn::IfThenElse(swap, tb, ta), tb2 = hn::IfThenElse(swap, ta, tb);
+        t0 = hn::IfThenElse(flat, t0, hn::IfThenElse(hn::Lt(t0, ta2), ta2, t0));
+        t1 = hn::IfThenElse(flat, t1, hn::IfThenElse(hn::Lt(tb2, t1), tb2, t1));
+      }
+      // A ray out of the box on a parallel axis: an empty segment.
+      t0 = hn::IfThenElse(out, hn::Set(dd, 1.0), t0), t1 = hn::IfThenElse(out, hn::Zero(dd), t1);
+      for (int a = 0; a < 3; ++a)
+        hn::StoreU(o[a], dd, o_[a] + b), hn::StoreU(dir[a], dd, d_[a] + b);
+      hn::StoreU(tmin, dd, tmin_ + b), hn::StoreU(tmax, dd, tmax_ + b);
+      hn::StoreU(t0, dd, t0_ + b), hn::StoreU(t1, dd, t1_ + b);
+    }
+    return true;
+  }
+  const MarchParams& p_;
+  Rect tile_;
+  PixelOrder order_;
+  size_t at_ = 0, n_ = 0;
+  int x_[C], y_[C];
+  double o_[3][C], d_[3][C], tmin_[C], tmax_[C], t0_[C], t1_[C];
+};
+
+// Starts lane i on pixel (px, py)'s ray r, whose segment in the box is [t0, t1), t0 < t1.
 template <size_t N>
-void StartLane(const MarchParams& p, Packet<N>& P, size_t i, int px, int py) {
-  P.px[i] = -1;
+void StartLane(const MarchParams& p, Packet<N>& P, size_t i, int px, int py, const Ray& r,
+               double t0, double t1) {
   P.k[i] = P.kEnd[i] = 0;
-  P.ox[i] = P.oy[i] = P.oz[i] = P.sx[i] = P.sy[i] = P.sz[i] = 0;
-  const Ray r = p.camera->ray(px + 0.5, py + 0.5);
-  double t0, t1;
-  if (!Slab(r, p.boxLo, p.boxHi, t0, t1)) return;
   double phi = p.jitter ? PixelPhase(px, py) : 0.0;
   if (p.localLattice) phi = t0 / p.dt - std::floor(t0 / p.dt);
   // With skipping, a segment that misses the inactive macrocells' box needs no walk.
@@ -547,14 +664,17 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
   // With termination off, stop only once T is exactly 0: nothing after it can contribute.
   const float tEnd = p.ert >= 1.0f ? 0.0f : 1.0f - p.ert;
   Packet<L> P{};
-  PixelOrder order(tile, PW, PH);
+  TileRays<D> rays(p, tile, PW, PH);
   int x, y;
+  Ray ray;
+  double t0, t1;
+  bool hit;
   auto take = [&](size_t i) {  // the lane's next ray: false when the tile has none left
-    while (order.next(x, y)) {
+    while (rays.next(x, y, ray, t0, t1, hit)) {
       P.px[i] = -1;
       P.k[i] = P.kEnd[i] = 0;
-      if (x < tile.x1 && y < tile.y1) {
-        StartLane(p, P, i, x, y);
+      if (hit) {
+        StartLane(p, P, i, x, y, ray, t0, t1);
         if (P.px[i] >= 0) {
           ++st.rays;
           if (P.k[i] < P.kEnd[i]) return true;
