@@ -83,6 +83,17 @@ struct Shot {
   int width = 61, height = 47;  // odd: packets and tiles end part-way
 };
 
+// The four shots the skipping tests take in turn (mode 0-3: plain, shaded, orthographic, with
+// termination), each from its own angle.
+Shot skippingShot(int mode, double azimuth, double elevation) {
+  Shot shot;
+  shot.rs.shade = mode == 1;
+  shot.perspective = mode != 2;
+  shot.rs.ert = mode == 3 ? 0.99 : 1.0;
+  shot.azimuth = azimuth, shot.elevation = elevation;
+  return shot;
+}
+
 struct Result {
   PartialImage image;
   MarchStats stats;
@@ -120,6 +131,13 @@ Comparison compare(const PartialImage& a, const PartialImage& b) {
   return c;
 }
 
+// Expects a and b bit-identical, naming the shot's mode and the centering where they are not.
+void expectSame(const PartialImage& a, const PartialImage& b, int mode, Centering c) {
+  const Comparison cmp = compare(a, b);
+  EXPECT_TRUE(cmp.same) << "mode " << mode << " " << centeringName(c) << ": differs by up to "
+                        << cmp.maxDiff;
+}
+
 // The largest opacity: the tests' pictures must not be empty.
 double maxAlpha(const PartialImage& a) {
   float m = 0;
@@ -137,19 +155,13 @@ TEST(Kernel, SkippingSavesSamplesAndKeepsEveryBit) {
       return shells(x, y, z, n);
     });
     for (int mode = 0; mode < 4; ++mode) {
-      Shot shot;
-      shot.rs.shade = mode == 1;
-      shot.perspective = mode != 2;
-      shot.rs.ert = mode == 3 ? 0.99 : 1.0;
-      shot.azimuth = 30 + 25 * mode, shot.elevation = 20 - 15 * mode;
+      Shot shot = skippingShot(mode, 30 + 25 * mode, 20 - 15 * mode);
       shot.rs.skipEmpty = false;
       const Result all = render(s, shot);
       shot.rs.skipEmpty = true;
       const Result skipped = render(s, shot);
       ASSERT_GT(maxAlpha(all.image), 0.2) << "mode " << mode;
-      const Comparison cmp = compare(all.image, skipped.image);
-      EXPECT_TRUE(cmp.same) << "mode " << mode << " " << centeringName(c) << ": differs by up to "
-                            << cmp.maxDiff;
+      expectSame(all.image, skipped.image, mode, c);
       EXPECT_LT(double(skipped.stats.samples), 0.8 * double(all.stats.samples)) << "mode " << mode;
       EXPECT_EQ(all.stats.rays, skipped.stats.rays);
     }
@@ -173,11 +185,7 @@ TEST(Kernel, RaysMissingTheInactiveMacrocellsNeedNoWalk) {
   for (Centering c : {Centering::Nodal, Centering::Zonal}) {
     const OneBrick s = makeBrick(n, c, ScalarType::Float32, ball);
     for (int mode = 0; mode < 4; ++mode) {
-      Shot shot;
-      shot.rs.shade = mode == 1;
-      shot.perspective = mode != 2;
-      shot.rs.ert = mode == 3 ? 0.99 : 1.0;
-      shot.azimuth = 10 + 35 * mode, shot.elevation = 25 - 20 * mode;
+      Shot shot = skippingShot(mode, 10 + 35 * mode, 25 - 20 * mode);
       shot.width = 73, shot.height = 59;
       const FrameSampling fs = prepareSampling(s.tf, s.tf.lo, s.tf.hi, s.info, shot.rs);
       MacrocellGrid cells(s.brick, s.info);
@@ -195,9 +203,7 @@ TEST(Kernel, RaysMissingTheInactiveMacrocellsNeedNoWalk) {
       shot.rs.skipEmpty = false;
       const Result all = render(s, shot);
       ASSERT_GT(maxAlpha(all.image), 0.2) << "mode " << mode;
-      const Comparison cmp = compare(all.image, some.image);
-      EXPECT_TRUE(cmp.same) << "mode " << mode << " " << centeringName(c) << ": differs by up to "
-                            << cmp.maxDiff;
+      expectSame(all.image, some.image, mode, c);
       EXPECT_TRUE(compare(walked.image, some.image).same) << "mode " << mode;
       EXPECT_EQ(walked.stats.samples, some.stats.samples) << "mode " << mode;
       EXPECT_LT(some.stats.samples, all.stats.samples) << "mode " << mode;
