@@ -791,6 +791,35 @@ void MarchTileNative(const MarchParams& p, const Rect& tile, PartialImage& out, 
 void MarchTileScalar(const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& st) {
   Dispatch(hn::CappedTag<float, 1>(), p, tile, out, st);
 }
+// The positions of `tile` whose ray or segment from TileRays differs in a bit from Camera::ray
+// and Slab, whose operations it repeats in vectors.
+template <class D>
+int TileRaysMismatches(D, const MarchParams& p, const Rect& tile) {
+  TileRays<D> rays(p, tile, 4, 4);
+  int x, y, bad = 0;
+  Ray r;
+  double t0, t1;
+  bool hit;
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  while (rays.next(x, y, r, t0, t1, hit)) {
+    if (x >= tile.x1 || y >= tile.y1) continue;
+    const Ray c = p.camera->ray(x + 0.5, y + 0.5);
+    double c0, c1;
+    bool ok =
+        Slab(c, p.boxLo, p.boxHi, c0, c1) == hit && same(c.tmin, r.tmin) && same(c.tmax, r.tmax);
+    for (int a = 0; a < 3; ++a) ok = ok && same(c.o[a], r.o[a]) && same(c.d[a], r.d[a]);
+    if (hit) ok = ok && same(c0, t0) && same(c1, t1);
+    bad += !ok;
+  }
+  return bad;
+}
+int TileRaysMismatchesNative(const MarchParams& p, const Rect& tile) {
+  return TileRaysMismatches(hn::ScalableTag<float>(), p, tile);
+}
+int TileRaysMismatchesScalar(const MarchParams& p, const Rect& tile) {
+  return TileRaysMismatches(hn::CappedTag<float, 1>(), p, tile);
+}
+
 int NativeLanes() {
   return int(hn::Lanes(hn::ScalableTag<float>()));
 }
@@ -807,6 +836,8 @@ namespace br {
 HWY_EXPORT(MarchTileNative);
 HWY_EXPORT(MarchTileScalar);
 HWY_EXPORT(NativeLanes);
+HWY_EXPORT(TileRaysMismatchesNative);
+HWY_EXPORT(TileRaysMismatchesScalar);
 HWY_EXPORT(NativeTarget);
 
 void marchTile(const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& stats,
@@ -815,6 +846,11 @@ void marchTile(const MarchParams& p, const Rect& tile, PartialImage& out, MarchS
     HWY_DYNAMIC_DISPATCH(MarchTileScalar)(p, tile, out, stats);
   else
     HWY_DYNAMIC_DISPATCH(MarchTileNative)(p, tile, out, stats);
+}
+
+int tileRaysMismatches(const MarchParams& p, const Rect& tile, SimdMode mode) {
+  return mode == SimdMode::Scalar ? HWY_DYNAMIC_DISPATCH(TileRaysMismatchesScalar)(p, tile)
+                                  : HWY_DYNAMIC_DISPATCH(TileRaysMismatchesNative)(p, tile);
 }
 
 const char* simdTargetName() {

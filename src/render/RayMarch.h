@@ -65,6 +65,9 @@ struct MarchStats {
 // Ray-casts the pixels of `tile` (inside out.rect) through one brick, writing premultiplied RGBA.
 void marchTile(const MarchParams& p, const Rect& tile, PartialImage& out, MarchStats& stats,
                SimdMode mode);
+// Testing: how many pixels of `tile` get a camera ray or box segment from the kernel's vector
+// set-up (TileRays) that differs in any bit from Camera::ray and the scalar slab test.
+int tileRaysMismatches(const MarchParams& p, const Rect& tile, SimdMode mode);
 // The name of the SIMD target the native mode runs on (e.g. "AVX3"), and its lane count.
 const char* simdTargetName();
 int simdLanes();

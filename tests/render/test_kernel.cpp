@@ -145,6 +145,23 @@ double maxAlpha(const PartialImage& a) {
   return m;
 }
 
+// The kernel sets up a tile's rays in vectors (TileRays) by Camera::ray's and the slab test's
+// operations in their order: every ray and segment must be theirs bit for bit, perspective and
+// orthographic, native and 1-lane, so that a change to one without the other shows here.
+TEST(Kernel, VectorRaySetUpEqualsCameraRayBitForBit) {
+  const Vec3i n{40, 44, 38};
+  const OneBrick s = shellsBrick(n, Centering::Nodal, ScalarType::Float32);
+  for (int mode = 0; mode < 4; ++mode) {
+    Shot shot = skippingShot(mode, -20 + 40 * mode, 35 - 25 * mode);
+    const FrameSampling fs = prepareSampling(s.tf, s.tf.lo, s.tf.hi, s.info, shot.rs);
+    const Camera cam = cameraFor(s, shot);
+    const MarchParams p = marchParams(s.brick, nullptr, s.info, cam, fs, shot.rs);
+    const Rect whole{0, 0, shot.width, shot.height};
+    for (SimdMode m : {SimdMode::Native, SimdMode::Scalar})
+      EXPECT_EQ(tileRaysMismatches(p, whole, m), 0) << "mode " << mode;
+  }
+}
+
 // Skipping (the macrocell walk and its jumps across cubes of active macrocells) must leave every
 // bit of the image and leave out a good part of the samples (the empty upper third and the
 // transparent shells): at most 80% of them may be taken.
