@@ -44,7 +44,8 @@ void resetWithinImage(PartialImage& buf, const Rect& r, const Rect& image) {
   if (buf.rgba.capacity() < floats) {
     buf.rgba.clear();
     buf.rgba.reserve(std::max(floats, size_t(image.area()) * 4));
-    adviseGrownBuffer(buf.rgba.data(), buf.rgba.capacity() * sizeof(float));
+    buf.written = 0;  // reset below counts the growth, as the first write of the room
+    adviseHugePages(buf.rgba.data(), buf.rgba.capacity() * sizeof(float));
   }
   buf.reset(r);
 }

@@ -19,9 +19,10 @@ void compositeInOrder(const std::vector<PartialImage>& partials, const std::vect
 
 // buf.reset(r) (transparent over r) for a buffer reused frame after frame inside `image`: one
 // that must grow is given room for the whole image at once. That is address space only (a page
-// is mapped when first written), so a larger rectangle in a later frame writes pages the buffer
-// already mapped, where growing to fit would move to a fresh allocation and fault in every page
-// again (~5 us a 4 KiB page here: 8 ms for a 640x640 region).
+// is mapped when first written), so a larger rectangle in a later frame faults in only the pages
+// no earlier frame wrote (PartialImage::reset counts that as a growth), where growing to fit
+// would move to a fresh allocation and fault in every page again (~5 us a 4 KiB page here: 8 ms
+// for a 640x640 region).
 void resetWithinImage(PartialImage& buf, const Rect& r, const Rect& image);
 
 }  // namespace br

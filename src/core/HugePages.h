@@ -25,7 +25,8 @@ inline void adviseHugePages(void* data, size_t bytes) {
 
 // How many buffers this thread has grown: a buffer that grows is a fresh allocation whose pages
 // its first writes fault in, at a cost no later use of it pays (a 10 MB receive buffer grown in a
-// P = 2 reduce frame doubled that frame's compositing work, 5 -> 11 ms). The cost ledger marks an
+// P = 2 reduce frame doubled that frame's compositing work, 5 -> 11 ms); so is the first write
+// of room a buffer reserved earlier (PartialImage::reset). The cost ledger marks an
 // operation during which one grew (OpSample::grew), and the calibration leaves it out of its fit.
 inline uint64_t& buffersGrown() {
   static thread_local uint64_t n = 0;

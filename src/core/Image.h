@@ -48,9 +48,21 @@ struct PartialImage {
   Rect rect;
   int brick = -1;
   std::vector<float> rgba;
+  // Floats of rgba's storage written since it was allocated: its pages beyond are not mapped yet.
+  size_t written = 0;
+  // Transparent over r. A reset that writes room of the storage no reset wrote before faults
+  // in its pages as a growth does (a P = 3 tree frame's clear of 7 MB took 12 ms where the
+  // same clear over written pages takes 0.6 ms, docs/perf.md), so it counts as one
+  // (buffersGrown) and the cost calibration leaves the operation out of its fit.
   void reset(const Rect& r) {
     rect = r;
-    assignZeroed(rgba, size_t(r.area()) * 4);
+    const size_t n = size_t(r.area()) * 4;
+    if (rgba.capacity() < n)
+      written = 0;  // assignZeroed allocates afresh, and counts it
+    else if (n > written)
+      ++buffersGrown();
+    assignZeroed(rgba, n);
+    written = std::max(written, n);
   }
   float* pixel(int x, int y) {
     return rgba.data() + (size_t(y - rect.y0) * rect.width() + (x - rect.x0)) * 4;

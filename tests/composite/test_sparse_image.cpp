@@ -223,6 +223,34 @@ TEST(ReusedBuffers, ResetWithinImageGrowsOnceToTheImage) {
   EXPECT_EQ(std::count(buf.rgba.begin(), buf.rgba.end(), 0.0f), ptrdiff_t(buf.rgba.size()));
 }
 
+// A reset that first writes room reserved earlier faults in those pages: it counts as a growth
+// (for the cost calibration to leave out), and one within what was written before does not.
+TEST(ReusedBuffers, FirstWriteOfReservedRoomCountsAsAGrowth) {
+  const Rect image{0, 0, 640, 480};
+  PartialImage buf;
+  uint64_t grown = buffersGrown();
+  resetWithinImage(buf, {0, 0, 64, 64}, image);  // allocates room for the image
+  EXPECT_EQ(buffersGrown(), grown + 1);
+  grown = buffersGrown();
+  resetWithinImage(buf, {0, 0, 32, 64}, image);  // within the written part
+  resetWithinImage(buf, {100, 100, 164, 164}, image);
+  EXPECT_EQ(buffersGrown(), grown);
+  resetWithinImage(buf, {0, 0, 320, 240}, image);  // beyond it: pages written first now
+  EXPECT_EQ(buffersGrown(), grown + 1);
+  grown = buffersGrown();
+  resetWithinImage(buf, {0, 0, 320, 240}, image);
+  resetWithinImage(buf, {0, 0, 64, 64}, image);
+  EXPECT_EQ(buffersGrown(), grown);
+  PartialImage other;
+  other.reset({0, 0, 16, 16});  // allocated to fit: counted once, by assignZeroed
+  EXPECT_EQ(buffersGrown(), grown + 1);
+  std::swap(buf, other);  // what was written moves with the storage
+  grown = buffersGrown();
+  other.reset({0, 0, 320, 240});
+  buf.reset({0, 0, 16, 16});
+  EXPECT_EQ(buffersGrown(), grown);
+}
+
 TEST(ReusedBuffers, GrowOnceLeavesRoomForLargerMessages) {
   Bytes b;
   growOnce(b, 1000);
