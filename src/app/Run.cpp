@@ -257,15 +257,24 @@ struct Session {
   }
 };
 
-// Collective: the cost model's calibration after the last frame (RunStats::costOps ...): the
-// costs and layout every rank shares, and each rank's local work (an exact sum: each rank
-// fills its own slots).
-void calibrationStats(RunStats& r, const Frame& f, Communicator& comm) {
-  const CompositeReport& c = f.report;
+// What one frame of a bench run gave the calibration block: the layout its prediction replayed
+// and this rank's work before the compositor.
+struct FrameLayout {
+  double predicted = 0;  // the busiest rank's, the same on every rank
+  std::vector<int> owners;
+  PartialsLayout layout;
+  OpCounts local;
+};
+
+// Collective: the cost model's calibration (RunStats::costOps ...): the costs calibrated after
+// the last frame, `layoutOf`'s layout (the costs and layout every rank shares) and each rank's
+// local work in that frame (an exact sum: each rank fills its own slots).
+void calibrationStats(RunStats& r, const CommCosts& costs, const FrameLayout& layoutOf,
+                      Communicator& comm) {
+  const FrameLayout& c = layoutOf;
   for (int k = 0; k < kCostOps; ++k) {
     r.costOpNames.push_back(costOpName(CostOp(k)));
-    r.costOps.insert(r.costOps.end(),
-                     {c.costs.op[k].fixed, c.costs.op[k].perN, c.costs.op[k].perM});
+    r.costOps.insert(r.costOps.end(), {costs.op[k].fixed, costs.op[k].perN, costs.op[k].perM});
   }
   r.layoutOwners = c.owners;
   for (const Rect& q : c.layout.rects)
@@ -274,7 +283,7 @@ void calibrationStats(RunStats& r, const Frame& f, Communicator& comm) {
   r.localOps.assign(size_t(comm.size()) * kCostOps * 3, 0.0);
   for (int k = 0; k < kCostOps; ++k) {
     double* o = r.localOps.data() + (size_t(comm.rank()) * kCostOps + size_t(k)) * 3;
-    o[0] = f.localOps.calls[k], o[1] = f.localOps.n[k], o[2] = f.localOps.m[k];
+    o[0] = c.local.calls[k], o[1] = c.local.n[k], o[2] = c.local.m[k];
   }
   comm.allreduceSum(r.localOps.data(), int(r.localOps.size()));
 }
@@ -347,6 +356,7 @@ int runBench(Options& o, Communicator& comm) {
   // Rotate about X for the first half of the frames and about Y for the rest, a full turn each.
   int nx = o.frames / 2, ny = o.frames - nx;
   std::vector<double> frameS, compositeCpuS, predictedS;
+  std::vector<FrameLayout> layouts;
   StageTimes sum;
   double samples = 0, sentMax = 0, sentTotal = 0, predicted = 0;
   bool progress = stderrIsTerminal() && !o.quiet && comm.rank() == 0;
@@ -359,6 +369,7 @@ int runBench(Options& o, Communicator& comm) {
     addStages(sum, f.times);
     predicted += f.report.predictedSeconds;
     predictedS.push_back(f.report.predictedSeconds);
+    layouts.push_back({f.report.predictedSeconds, f.report.owners, f.report.layout, f.localOps});
     samples += double(f.samples);
     sentMax = std::max(sentMax, f.bytesSentMax), sentTotal += f.bytesSentTotal;
     if (progress) std::fprintf(stderr, "\rbench: frame %d/%d", i + 1, o.frames);
@@ -381,7 +392,17 @@ int runBench(Options& o, Communicator& comm) {
   setStages(r, sum, last, n);
   // Per frame: the busiest rank's bytes (max over frames) and all ranks' bytes (mean).
   r.compositeBytesSentMax = sentMax, r.compositeBytesSentTotal = sentTotal / n;
-  if (ss.compositor && comm.size() > 1) calibrationStats(r, f, comm);
+  // The simulator replays the layout of the frame whose prediction is the median (the lower
+  // middle of an even count; the same frame on every rank), as the figures it is held against
+  // are medians over the turn's frames: the last frame (the start view again) is one view.
+  if (ss.compositor && comm.size() > 1 && !layouts.empty()) {
+    std::vector<size_t> byPredicted(layouts.size());
+    std::iota(byPredicted.begin(), byPredicted.end(), size_t(0));
+    std::stable_sort(byPredicted.begin(), byPredicted.end(), [&](size_t a, size_t b) {
+      return layouts[a].predicted < layouts[b].predicted;
+    });
+    calibrationStats(r, f.report.costs, layouts[byPredicted[(layouts.size() - 1) / 2]], comm);
+  }
   finishStats(r, ss);
   if (!o.stats.empty()) onRoot(comm, [&] { writeStats(r, o.stats, o.force); });
   if (!o.quiet && comm.rank() == 0) {

@@ -49,8 +49,8 @@ struct Simulation {
 Simulation simulateSchedule(const Schedule& s, const NetworkModel& m, double activeFraction);
 
 // What a local run calibrated (its stats' cost_ops and cost_layout): the cost model's unit
-// costs, and the layout of its last frame (positions' ranks, rectangles, active pixels) with
-// each rank's work before the compositor.
+// costs, and the layout of its frame of median predicted compositing (positions' ranks,
+// rectangles, active pixels) with each rank's work before the compositor.
 struct Calibration {
   CommCosts costs;
   std::vector<int> owners;      // empty: one position a rank, every rectangle the whole image
