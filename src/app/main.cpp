@@ -112,8 +112,8 @@ CLI::App* addSimulate(CLI::App& app, br::SimulateArgs& a) {
                   "network model JSON (bench/networks/*.json) or 'local' (default)");
   sim->add_option("--calibration", a.calibration,
                   "stats JSON of a local `bench` run: replay the cost model's operations at its "
-                  "calibrated unit costs (and, at its rank count and image, the layout of its frame "
-                  "of median predicted compositing)");
+                  "calibrated unit costs (and, at its rank count and image, its median frame's "
+                  "layout)");
   sim->add_flag("--json", a.json, "print JSON instead of a table");
   return sim;
 }
