@@ -115,12 +115,12 @@ void runSchedule(Communicator& comm, const Schedule& s,
   ScheduleBuffers own;
   ScheduleBuffers& buffers = reuse ? *reuse : own;
   std::vector<PartialImage>& held = buffers.held;
-  std::vector<PartialImage>& spare = buffers.spare;
+  PartialImage& spare = buffers.spare;
   std::vector<size_t> slot(static_cast<size_t>(F), 0);
   size_t mineCount = 0;
   for (int p = 0; p < F; ++p)
     if (held_by_me(p)) slot[size_t(p)] = mineCount++;
-  if (held.size() < mineCount) held.resize(mineCount), spare.resize(mineCount);
+  if (held.size() < mineCount) held.resize(mineCount);
   for (int p = 0, i = 0; p < F; ++p)
     if (held_by_me(p)) cur[size_t(p)] = mine[size_t(i++)];
   // The operations, timed into `ledger` (when not null) by the counts the cost model charges.
@@ -180,8 +180,7 @@ void runSchedule(Communicator& comm, const Schedule& s,
       PartialImage& h = held[slot[size_t(p)]];
       if (cur[size_t(p)] == &h && h.rect == pNext && contains(round.keep[size_t(p)], h.rect))
         continue;
-      PartialImage& buf =
-          spare[slot[size_t(p)]];  // reset keeps its memory: no page faults when warm
+      PartialImage& buf = spare;  // reset keeps its memory: no page faults when warm
       OpTimer clear(ledger);
       resetWithinImage(buf, pNext, image);
       clear.done(CostOp::Clear, area(pNext));

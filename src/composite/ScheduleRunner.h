@@ -40,9 +40,11 @@ std::vector<int> firstPositionsOf(const std::vector<int>& owners, int ranks);
 // working buffers are `reuse`'s (kept by the caller between calls, so that a frame's multi-MiB
 // buffers are not freshly faulted in every time) or, without it, live only inside this call.
 struct ScheduleBuffers {
-  // Per position this rank holds, in order (its first, second, ...); contents meaningless
-  // between calls.
-  std::vector<PartialImage> held, spare;
+  // Per position this rank holds, in order (its first, second, ...), and one spare that a
+  // position's kept part is copied into before the two swap (positions are rewritten one at a
+  // time, so one spare serves them all); contents meaningless between calls.
+  std::vector<PartialImage> held;
+  PartialImage spare;
 };
 void runSchedule(Communicator& comm, const Schedule& s,
                  const std::vector<const PartialImage*>& mine, const std::vector<int>& owners,

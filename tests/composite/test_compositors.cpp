@@ -14,6 +14,7 @@
 
 #include "composite/Compositor.h"
 #include "composite/LocalComposite.h"
+#include "composite/ScheduleRunner.h"
 #include "composite/ThreadRanks.h"
 #include "core/Error.h"
 
@@ -237,6 +238,65 @@ TEST_P(EveryCompositor, FragmentsSeveralPerRankMatchOneProcess) {
       EXPECT_LE(maxDiff(got, reference(c, c.order)), kTolerance)
           << GetParam() << " P=" << P << " F=" << F;
     }
+}
+
+// The executor's working images: one a position the rank holds and one spare shared by them all
+// (each is a buffer with room for the whole image), so a rank holding 3 positions keeps 4, not
+// the 6 of a spare a position. The storages change roles as they swap, so a frame like the one
+// before can still first write some room of one, but once each has played its roles (within 4
+// frames for 4 storages) a further frame writes no new memory (the same storages, nothing
+// written beyond what was), and every frame equals one process.
+TEST(ScheduleBuffers, OneWorkingImageAPositionAndOneSpareReusedWarm) {
+  const int P = 2, F = 6;
+  Case c = randomCase(F, 29, 17, 7u);
+  for (auto& p : c.partials) {  // every position covers the image: every round rewrites it
+    PartialImage q;
+    q.reset({0, 0, c.width, c.height});
+    std::mt19937 rng(unsigned(p.rgba.size()));
+    fillRandom(q, rng, 0.3);
+    p = std::move(q);
+  }
+  std::vector<int> owners(F);
+  std::vector<Rect> rects(F, Rect{0, 0, c.width, c.height});
+  for (int p = 0; p < F; ++p) owners[size_t(p)] = p % P;
+  const Image want = reference(c, c.order);
+  for (const std::string& name : scheduledAlgorithms()) {
+    std::mutex m;
+    Image got;
+    runThreadRanks(P, [&](Communicator& comm) {
+      const Schedule s = scheduleByName(name, F, c.width, c.height, 0);
+      std::vector<const PartialImage*> mine;
+      for (int p = 0; p < F; ++p)
+        if (owners[size_t(p)] == comm.rank())
+          mine.push_back(&c.partials[size_t(c.order[size_t(p)])]);
+      ScheduleBuffers buffers;
+      // Each working image's storage and how much of it was written, in any order (they swap).
+      auto memory = [&] {
+        std::multiset<std::pair<const float*, size_t>> m;
+        for (const PartialImage& h : buffers.held) m.insert({h.rgba.data(), h.written});
+        m.insert({buffers.spare.rgba.data(), buffers.spare.written});
+        return m;
+      };
+      std::multiset<std::pair<const float*, size_t>> before;
+      for (int frame = 0; frame < 6; ++frame) {
+        Image out(c.width, c.height);
+        before = memory();
+        runSchedule(comm, s, mine, owners, rects, out, &buffers);
+        std::lock_guard<std::mutex> lk(m);
+        if (comm.rank() == 0) got = std::move(out);
+      }
+      std::set<const float*> storages;
+      for (const auto& [data, written] : memory())
+        if (data) storages.insert(data);
+      std::lock_guard<std::mutex> lk(m);
+      EXPECT_EQ(buffers.held.size(), 3u) << name;
+      // (none where the schedule never rewrites this rank's positions: tree's, reduce's leaves)
+      EXPECT_TRUE(storages.empty() || storages.size() == 4u)
+          << name << " rank " << comm.rank() << ": " << storages.size() << " storages";
+      EXPECT_TRUE(memory() == before) << name << " rank " << comm.rank();
+    });
+    EXPECT_LE(maxDiff(got, want), kTolerance) << name;
+  }
 }
 
 // The fragments' order matters as much as the ranks' order: two neighbouring positions of
