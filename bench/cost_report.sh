@@ -37,10 +37,12 @@ run=(mpirun --oversubscribe --allow-run-as-root --bind-to core:overload-allowed 
 cores=$(nproc)
 echo "# $cores cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1 /proc/loadavg) at the start, $(date -u +%F)"
 for p in ${PS:-2 3 4}; do
-  # The plain MPI ping-pong in a job of the same P and flags (ranks 0 and 1; the others wait):
-  # Open MPI yields in its waits once ranks outnumber cores, which the link then costs.
-  "${run[@]}" "$p" "$bd/bench/brickray_mpi_pingpong" 200 >"$out/pingpong-$p.txt"
   for rep in $(seq "${REPS:-3}"); do
+    # The plain MPI ping-pong in a job of the same P and flags (ranks 0 and 1; the others wait):
+    # Open MPI yields in its waits once ranks outnumber cores, which the link then costs. One a
+    # repetition, as the runs are: one job's least round trip moved by 2x from one job to the
+    # next (0.17 or 0.36 us at P = 2), so a single job's was not the runs' link.
+    "${run[@]}" "$p" "$bd/bench/brickray_mpi_pingpong" 200 >"$out/pingpong-$p-$rep.txt"
     for c in ${CS:-direct-send binary-swap radix-k tree reduce auto}; do
       "${run[@]}" "$p" "$bd/brickray" bench builtin:marschner-lobb:256 --size 1024x933 --threads 1 \
         --frames "$frames" -q --force --compositor "$c" --stats "$out/$p-$c-$rep.json"
@@ -56,15 +58,19 @@ echo "load $(cut -d' ' -f1 /proc/loadavg) at the end"
 python3 - "$out" "$cores" <<'PY'
 import glob, json, os, statistics, sys
 out, cores = sys.argv[1], int(sys.argv[2])
-ping = {}  # by P: plain MPI's least one-way time at 8 B and bandwidth at 1 MiB
-for path in glob.glob(os.path.join(out, "pingpong-*.txt")):
-    p = int(os.path.basename(path)[9:-4])
+# By P: plain MPI's least one-way time at 8 B and bandwidth at 1 MiB of each repetition's job,
+# then the median over the repetitions of each.
+pings = {}
+for path in glob.glob(os.path.join(out, "pingpong-*-*.txt")):
+    p = int(os.path.basename(path)[:-4].split("-")[1])
     rows = {}
     for line in open(path):
         f = line.split()
         if f and f[0].isdigit():
             rows[int(f[0])] = (float(f[7]), float(f[8]))  # least one-way s, least B/s
-    ping[p] = (rows[8][0], rows[1 << 20][1])
+    pings.setdefault(p, []).append((rows[8][0], rows[1 << 20][1]))
+ping = {p: (statistics.median(a for a, _ in v), statistics.median(b for _, b in v))
+        for p, v in pings.items()}
 # Per P and compositor, the median over the repetitions of each figure; auto's pick is the one
 # most of its repetitions ended on.
 reps = {}
@@ -86,7 +92,7 @@ for path in glob.glob(os.path.join(out, "*-*-*.sim")):
     sim_reps.setdefault((int(p), rest.rsplit("-", 1)[0]), []).append(
         json.load(open(path))["seconds"])
 sims = {k: statistics.median(v) for k, v in sim_reps.items()}
-print("\nping-pong (plain MPI, ranks 0 and 1 of a P-rank job, least of 200 round trips): " +
+print("\nping-pong (plain MPI, ranks 0 and 1 of a P-rank job, least of 200 round trips, median of the repetitions' jobs): " +
       ", ".join(f"P = {p}: alpha {a * 1e6:.2f} us (8 B), beta {b / 1e9:.2f} GB/s (1 MiB)"
                 for p, (a, b) in sorted(ping.items())) + "\n")
 print("| P | cores | compositor | wall ms | CPU ms | predicted ms | predicted / CPU | within 20% "
