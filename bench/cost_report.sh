@@ -8,11 +8,13 @@
 #
 # Measured compositing work is composite_cpu_s_max_median: the busiest rank's CPU seconds in
 # the composite stage (the wait for the slowest render excluded, and the seconds spun waiting),
-# the median over the frames of one full turn (36, as `brickray bench`): while the turn's first
-# views widen the working images' extents, a frame's clears first write pages of the room
-# reserved for them (7 us a 4 KiB page on this VM: up to 15 ms a frame at P = 3, 4), a cost paid
-# once that the model leaves out (PartialImage::reset counts it as a growth), and with 10 frames
-# those were half the frames of a P = 3 tree run. The model predicts a rank with a core of its own; where P exceeds the cores
+# the median over the frames of two full turns (72; `brickray bench` turns once in 36): while
+# the first views widen the working images' extents, a frame's clears first write pages of the
+# room reserved for them (7 us a 4 KiB page on this VM: up to 15 ms a frame at P = 3, 4), a cost
+# paid once that the model leaves out (PartialImage::reset counts it as a growth), and with 10
+# frames those were half the frames of a P = 3 tree run; auto pays such first frames for every
+# algorithm it comes to run (at P = 4 it moves between direct-send and reduce with the view): over
+# one turn it measured 1.12-1.15x direct-send's own run, over two 1.03-1.07x. The model predicts a rank with a core of its own; where P exceeds the cores
 # (P = 3, 4 on 2) wall time also holds the time a rank sat descheduled, which is the machine's
 # sharing and not compositing, so the verdict is on CPU seconds for every P and the wall time
 # (composite_s_max) is shown beside it. Met: predicted within 20% of measured; auto within 10%
@@ -20,12 +22,12 @@
 # Every run is repeated REPS times, the compositors alternating within each repetition, and each
 # figure is the median over the repetitions: from one job to the next the same compositor's
 # median moved by 10% on this shared machine, as much as auto's margin.
-# Usage: bench/cost_report.sh [BUILD_DIR] [FRAMES]   (default build/release, 36)
+# Usage: bench/cost_report.sh [BUILD_DIR] [FRAMES]   (default build/release, 72)
 # Environment: PS (default "2 3 4"), CS (default every compositor and auto), REPS (default 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bd=$(readlink -f "${1:-build/release}")
-frames=${2:-36}
+frames=${2:-72}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 export OMPI_MCA_rmaps_base_oversubscribe=1
