@@ -14,7 +14,8 @@
 # paid once that the model leaves out (PartialImage::reset counts it as a growth), and with 10
 # frames those were half the frames of a P = 3 tree run; auto pays such first frames for every
 # algorithm it comes to run (at P = 4 it moves between direct-send and reduce with the view): over
-# one turn it measured 1.12-1.15x direct-send's own run, over two 1.03-1.07x. The model predicts a rank with a core of its own; where P exceeds the cores
+# one turn it measured 1.12-1.15x direct-send's own run, over two 1.03-1.07x. The model
+# predicts a rank with a core of its own; where P exceeds the cores
 # (P = 3, 4 on 2) wall time also holds the time a rank sat descheduled, which is the machine's
 # sharing and not compositing, so the verdict is on CPU seconds for every P and the wall time
 # (composite_s_max) is shown beside it. Met: predicted within 20% of measured; auto within 10%

@@ -260,18 +260,16 @@ struct Session {
 // What one frame of a bench run gave the calibration block: the layout its prediction replayed
 // and this rank's work before the compositor.
 struct FrameLayout {
-  double predicted = 0;  // the busiest rank's, the same on every rank
   std::vector<int> owners;
   PartialsLayout layout;
   OpCounts local;
 };
 
 // Collective: the cost model's calibration (RunStats::costOps ...): the costs calibrated after
-// the last frame, `layoutOf`'s layout (the costs and layout every rank shares) and each rank's
+// the last frame, `c`'s layout (the costs and layout every rank shares) and each rank's
 // local work in that frame (an exact sum: each rank fills its own slots).
-void calibrationStats(RunStats& r, const CommCosts& costs, const FrameLayout& layoutOf,
+void calibrationStats(RunStats& r, const CommCosts& costs, const FrameLayout& c,
                       Communicator& comm) {
-  const FrameLayout& c = layoutOf;
   for (int k = 0; k < kCostOps; ++k) {
     r.costOpNames.push_back(costOpName(CostOp(k)));
     r.costOps.insert(r.costOps.end(), {costs.op[k].fixed, costs.op[k].perN, costs.op[k].perM});
@@ -369,7 +367,7 @@ int runBench(Options& o, Communicator& comm) {
     addStages(sum, f.times);
     predicted += f.report.predictedSeconds;
     predictedS.push_back(f.report.predictedSeconds);
-    layouts.push_back({f.report.predictedSeconds, f.report.owners, f.report.layout, f.localOps});
+    layouts.push_back({f.report.owners, f.report.layout, f.localOps});
     samples += double(f.samples);
     sentMax = std::max(sentMax, f.bytesSentMax), sentTotal += f.bytesSentTotal;
     if (progress) std::fprintf(stderr, "\rbench: frame %d/%d", i + 1, o.frames);
@@ -393,14 +391,13 @@ int runBench(Options& o, Communicator& comm) {
   // Per frame: the busiest rank's bytes (max over frames) and all ranks' bytes (mean).
   r.compositeBytesSentMax = sentMax, r.compositeBytesSentTotal = sentTotal / n;
   // The simulator replays the layout of the frame whose prediction is the median (the lower
-  // middle of an even count; the same frame on every rank), as the figures it is held against
-  // are medians over the turn's frames: the last frame (the start view again) is one view.
+  // middle of an even count; predictedS is the same on every rank), as the figures it is held
+  // against are medians over the turn's frames: the last frame (the start view again) is one view.
   if (ss.compositor && comm.size() > 1 && !layouts.empty()) {
     std::vector<size_t> byPredicted(layouts.size());
     std::iota(byPredicted.begin(), byPredicted.end(), size_t(0));
-    std::stable_sort(byPredicted.begin(), byPredicted.end(), [&](size_t a, size_t b) {
-      return layouts[a].predicted < layouts[b].predicted;
-    });
+    std::stable_sort(byPredicted.begin(), byPredicted.end(),
+                     [&](size_t a, size_t b) { return predictedS[a] < predictedS[b]; });
     calibrationStats(r, f.report.costs, layouts[byPredicted[(layouts.size() - 1) / 2]], comm);
   }
   finishStats(r, ss);

@@ -671,16 +671,11 @@ void MarchTileT(D d, const MarchParams& p, const Rect& tile, PartialImage& out, 
   bool hit;
   auto take = [&](size_t i) {  // the lane's next ray: false when the tile has none left
     while (rays.next(x, y, ray, t0, t1, hit)) {
-      P.px[i] = -1;
-      P.k[i] = P.kEnd[i] = 0;
-      if (hit) {
-        StartLane(p, P, i, x, y, ray, t0, t1);
-        if (P.px[i] >= 0) {
-          ++st.rays;
-          if (P.k[i] < P.kEnd[i]) return true;
-          FinishLane(P, i, out);  // met the box, but no sample to take
-        }
-      }
+      if (!hit) continue;
+      StartLane(p, P, i, x, y, ray, t0, t1);
+      ++st.rays;
+      if (P.k[i] < P.kEnd[i]) return true;
+      FinishLane(P, i, out);  // met the box, but no sample to take
     }
     P.px[i] = -1;
     P.k[i] = P.kEnd[i] = 0;
