@@ -47,6 +47,16 @@ if(BRICKRAY_MPI)
     set_tests_properties(mpi.${_n} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" FIXTURES_REQUIRED brickray_data)
   endforeach()
+  # The MPI communicator's messages, whole and in order, at 2 and 3 ranks.
+  add_executable(test_mpi_communicator ${CMAKE_CURRENT_SOURCE_DIR}/mpi/communicator.cpp)
+  target_link_libraries(test_mpi_communicator PRIVATE brickray_composite)
+  foreach(np 2 3)
+    add_test(NAME mpi.communicator_np${np}
+      COMMAND ${MPIEXEC_PROGRAM} --oversubscribe --allow-run-as-root -np ${np}
+              $<TARGET_FILE:test_mpi_communicator>)
+    set_tests_properties(mpi.communicator_np${np} PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE
+      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;OMPI_MCA_rmaps_base_oversubscribe=1")
+  endforeach()
   # scripts/evaluate end to end at its tiny --smoke size: report, plots and the stats' numbers
   # (Debian's python3, which has matplotlib).
   add_test(NAME scripts.evaluate

@@ -4,8 +4,6 @@
 #ifdef BRICKRAY_HAVE_MPI
 #include <mpi.h>
 
-#include <list>
-#include <utility>
 #include <vector>
 
 #include "core/Communicator.h"
@@ -31,10 +29,27 @@ class MpiCommunicator final : public Communicator {
   const void* mpiComm() const override { return &comm_; }
 
  private:
+  // A message goes as two MPI messages of one tag, its first kHeadBytes (all of it, if shorter)
+  // and, when it is that long or longer, the rest (possibly empty): the receiver posts a receive
+  // for the head before it arrives, so a short message is matched on arrival with no probe
+  // (a probe and a receive cost 0.1 us a message more than a posted receive here, docs/perf.md),
+  // and probes for the rest, whose length the head's tells it is there. 2 KiB: under the eager
+  // limits of shared memory transports (Open MPI's vader 4 KiB), and above the compositors'
+  // short frames (an empty region's header).
+  static constexpr size_t kHeadBytes = 2048;
+  struct Pending {
+    MPI_Request req[2];  // the head's, the rest's (MPI_REQUEST_NULL when not sent)
+    Bytes bytes;         // lives here until both complete
+  };
+  void wait(MPI_Request& req);
+  void allreduce(double* v, int n, MPI_Op op);
+  void retireSends();
+
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
-  // Sends in flight: the buffer lives here until MPI_Wait completes its request (flush()).
-  std::list<std::pair<MPI_Request, Bytes>> pending_;
+  double pollSeconds_ = 0;  // one try of a wait when nothing has arrived (measured)
+  // Sends in flight, in no order: the buffer lives here until its requests complete.
+  std::vector<Pending> pending_;
   // Buffers of finished messages, for recv() and spare() to reuse.
   SparePool spares_;
 };

@@ -57,6 +57,18 @@ class SparePool {
     return b;
   }
 
+  // A buffer of at least n bytes, counted out as sized() counts: sized()'s choice, not shrunk to
+  // n (its size is what its last message's was, where that was larger). For a receive that learns
+  // the message's length only once its first part is in: shrinking to that part and growing
+  // again to the whole would zero-fill all but the part (std::vector value-initialises).
+  Bytes atLeast(size_t n) {
+    Bytes b = take(n);
+    if (b.capacity() < n) growOnce(b, n);
+    peakOut_ = std::max(peakOut_, ++out_);
+    if (b.size() < n) b.resize(n);
+    return b;
+  }
+
   size_t size() const { return spares_.size(); }
 
  private:

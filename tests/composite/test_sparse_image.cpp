@@ -301,6 +301,25 @@ TEST(SparePool, KeepsTheLargest) {
   EXPECT_EQ(pool.take(0).capacity(), 300u);
 }
 
+// A receive that learns its length from its first part takes a buffer at least that large and
+// keeps the buffer's size where it is larger, so growing to the whole writes nothing.
+TEST(SparePool, AtLeastKeepsALargerSizeAndCountsTheBufferOut) {
+  SparePool pool(1);
+  Bytes kept(5000, std::byte{7});
+  const std::byte* at = kept.data();
+  pool.recycle(std::move(kept));
+  Bytes b = pool.atLeast(2048);
+  EXPECT_EQ(b.data(), at);
+  EXPECT_EQ(b.size(), 5000u);  // not shrunk to 2048
+  EXPECT_EQ(b[4999], std::byte{7});
+  Bytes fresh = pool.atLeast(100);  // nothing kept: grown, sized to what was asked
+  EXPECT_EQ(fresh.size(), 100u);
+  // Two were out at once, so both are kept though the pool keeps 1 at least.
+  pool.recycle(std::move(b));
+  pool.recycle(std::move(fresh));
+  EXPECT_EQ(pool.size(), 2u);
+}
+
 // The receive bug of session 16: after a large message, each small one was grown to twice the
 // largest (megabytes allocated and faulted in for 17 KB). A small one now keeps its buffer;
 // one no buffer holds grows to twice its own size, however large the messages before it.
