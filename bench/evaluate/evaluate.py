@@ -30,10 +30,10 @@ def plan(mode, cores):
     if mode == "quick":
         return dict(big, **QUICK)
     if mode == "full":
-        return dict(big, frames=36, weak_frames=12, comp_frames=12, reps=3, pingpong=100)
+        return dict(big, frames=36, weak_frames=12, comp_frames=72, reps=3, pingpong=200)
     return dict(volume="builtin:marschner-lobb:32", image=(96, 88), weak_base=64, ranks=[1, 2],
                 weak_ranks=[1, 2], comp_ranks=[2], sim_ranks=[2, 28, 64], frames=2, weak_frames=2,
-                comp_frames=2, reps=1, pingpong=5)
+                comp_frames=2, reps=1, pingpong=20)
 
 
 # --quick's cuts, each where the figure still shows what it is for (the bench runs timed per group
@@ -43,14 +43,15 @@ def plan(mode, cores):
 # - the baselines 1 timed frame after their first (sort-middle's frame is 12 s, its first 24 s);
 # - weak scaling to P = 4 (2048^2): P = 8 at 2896^2 puts 8 ranks on 2 cores for 33 s and shows
 #   the time-sharing, not the algorithm;
-# - compositors at P <= 4 with 10 frames of ML 128^3 (comp_volume): compositing depends on the
-#   image and the pixels the volume covers, the same as 256^3's (8 MB sent at P = 3 either way),
-#   and the smaller volume cuts each run's set-up and render from 5.7 to 2.2 s; 10 frames (as
-#   bench/cost_report.sh runs), since the cost model is calibrated after the first 3 of a run
-#   and 3 frames compared only its start-up costs;
-# - one run of each configuration, 20 ping-pong repetitions.
-QUICK = dict(frames=4, weak_frames=2, weak_ranks=[1, 2, 4], comp_ranks=[2, 3, 4], comp_frames=10,
-             comp_volume="builtin:marschner-lobb:128", baseline_frames=1, reps=1, pingpong=20)
+# - compositors at P <= 4 on ML 128^3 (comp_volume): compositing depends on the image and the
+#   pixels the volume covers, the same as 256^3's (8 MB sent at P = 3 either way), and the smaller
+#   volume cuts each run's set-up and render from 5.7 to 2.2 s; still two turns of 36 frames, as
+#   bench/cost_report.sh runs and the full run does: the model predicts the steady frame, and
+#   auto pays the first frames of each algorithm it comes to (10 frames, as this took before,
+#   put auto at 1.14-1.20x the fastest at P = 3, 4 where two turns put it at 0.99-1.02x);
+# - one run of each configuration, one ping-pong job a P.
+QUICK = dict(frames=4, weak_frames=2, weak_ranks=[1, 2, 4], comp_ranks=[2, 3, 4], comp_frames=72,
+             comp_volume="builtin:marschner-lobb:128", baseline_frames=1, reps=1, pingpong=200)
 
 
 def configurations(p, cores):
@@ -91,8 +92,14 @@ class Progress:
         print(f"evaluate [{self.done}/{self.total} {m}m{s:02d}s] {what}", file=sys.stderr, flush=True)
 
 
-def mpirun(ranks):
-    return ["mpirun", "--oversubscribe", "--bind-to", "none", "--allow-run-as-root", "-np", str(ranks)]
+def mpirun(ranks, bound=False):
+    """The launcher. bound: rank r on core r mod cores, the same in every job, for the compositor
+    runs and their ping-pongs (one thread a rank), as bench/cost_report.sh runs them: unbound,
+    whether ranks 0 and 1 shared a core changed from job to job, and with it their round trip
+    (1 or 5.5 us), so a ping-pong and a run measured different links. Unbound for the others,
+    whose ranks run several threads each."""
+    bind = ["--bind-to", "core:overload-allowed", "--map-by", "core"] if bound else ["--bind-to", "none"]
+    return ["mpirun", "--oversubscribe"] + bind + ["--allow-run-as-root", "-np", str(ranks)]
 
 
 def volume_of(p, group):
@@ -106,13 +113,14 @@ def bench(exe, p, cfg, rep, runs_dir):
     slug = re.sub(r"[^a-z0-9]+", "-", f"{group}-{name}".lower()).strip("-")
     stats = os.path.join(runs_dir, f"{slug}.r{rep}.json")
     volume = volume_of(p, group)
-    cmd = mpirun(ranks) + [exe, "bench", volume, "--size", f"{w}x{h}", "--threads", str(threads),
+    launch = mpirun(ranks, bound=group == "compositors")
+    cmd = launch + [exe, "bench", volume, "--size", f"{w}x{h}", "--threads", str(threads),
                            "--frames", str(frames), "--renderer", renderer, "-q", "--force",
                            "--stats", stats] + extra
     entry = dict(group=group, name=name, renderer=renderer, ranks=ranks, threads=threads,
                  volume=volume, image=[w, h], frames=frames, options=extra, rep=rep,
                  stats=os.path.relpath(stats, os.path.dirname(runs_dir)),
-                 command=" ".join(["mpirun", "-np", str(ranks), "brickray"] + cmd[len(mpirun(ranks)) + 1:]))
+                 command=" ".join(["mpirun", "-np", str(ranks), "brickray"] + cmd[len(launch) + 1:]))
     r = subprocess.run(cmd, capture_output=True, text=True, env=mpi_env())
     lines = r.stderr.strip().splitlines()
     err = next((l for l in lines if l.startswith("brickray")), lines[-1] if lines else "")
@@ -132,27 +140,41 @@ def mpi_env():
     return env
 
 
-def pingpong(build, reps, out):
-    """The plain MPI ping-pong of bench/mpi (2 ranks): one-way seconds per message size."""
+def pingpong(build, reps, ranks, jobs, out):
+    """The plain MPI ping-pong of bench/mpi between ranks 0 and 1 of a job of each P in `ranks`
+    (the others wait), launched as the compositor runs are, `jobs` jobs a P, as
+    bench/cost_report.sh does: by P, the least one-way seconds of 8 B and the bandwidth of 1 MiB
+    of each job (the least round trip is what the link allows: one descheduled is only slower),
+    and the median over the jobs; the medians of each message size's one-way time (plain MPI and
+    brickray's communicator) of the first P's first job for the table."""
     exe = os.path.join(build, "bench", "brickray_mpi_pingpong")
     if not os.access(exe, os.X_OK):
         return dict(status="missing", error=f"{exe} not built (BRICKRAY_BENCH=ON)")
-    rows, outputs, rc = {}, [], 0
-    for _ in range(3):  # the least of three medians: a loaded machine deschedules whole runs
-        r = subprocess.run(mpirun(2) + [exe, str(reps)], capture_output=True, text=True, env=mpi_env())
-        rc = rc or r.returncode
-        outputs.append(r.stdout)
-        for line in r.stdout.splitlines():
-            f = line.split()
-            if len(f) == 7 and f[0].isdigit():
-                b, row = int(f[0]), dict(mpi_s=float(f[1]), comm_s=float(f[3]))
-                old = rows.get(b, row)
-                rows[b] = {k: min(old[k], row[k]) for k in row}
-    res = dict(status="ok" if rc == 0 and 8 in rows else "failed", rows=rows, output=outputs)
-    m = re.search(r"measureCosts: alpha (\S+) s, beta (\S+) B/s, gamma (\S+) s/pixel", outputs[-1])
-    if m:
-        res["measure_costs"] = dict(alpha_s=float(m[1]), bytes_per_s=float(m[2]),
-                                    s_per_pixel=float(m[3]))
+    by_ranks, rows, outputs, rc = {}, {}, [], 0
+    for P in ranks:
+        least = []
+        for _ in range(jobs):
+            r = subprocess.run(mpirun(P, bound=True) + [exe, str(reps)], capture_output=True,
+                               text=True, env=mpi_env())
+            rc = rc or r.returncode
+            outputs.append(r.stdout)
+            job = {}
+            for line in r.stdout.splitlines():
+                f = line.split()
+                if len(f) == 9 and f[0].isdigit():
+                    job[int(f[0])] = dict(mpi_s=float(f[1]), comm_s=float(f[3]),
+                                          mpi_least_s=float(f[7]), least_bytes_per_s=float(f[8]))
+            if 8 in job and (1 << 20) in job:
+                least.append((job[8]["mpi_least_s"], job[1 << 20]["least_bytes_per_s"]))
+            if not rows:
+                rows = job
+        if least:
+            by_ranks[P] = dict(alpha_s=statistics.median(a for a, _ in least),
+                               bytes_per_s=statistics.median(b for _, b in least), jobs=len(least))
+    ok = rc == 0 and 8 in rows and all(P in by_ranks for P in ranks)
+    res = dict(status="ok" if ok else "failed", rows=rows, by_ranks=by_ranks, output=outputs)
+    if not ok:
+        res["error"] = f"exit {rc}" if rc else "the ping-pong printed no table"
     with open(out, "w") as f:
         json.dump(res, f, indent=1, sort_keys=True)
     return res
@@ -185,11 +207,10 @@ def calibrate(base_net, pp, out):
     """The local network model with alpha and beta from the ping-pong (plain MPI, 8 B and 1 MiB);
     gamma and mu come from the compositor runs afterwards (measured_costs)."""
     net = json.load(open(base_net))
-    rows = {int(k): v for k, v in pp.get("rows", {}).items()}
-    if pp.get("status") == "ok" and 8 in rows and (1 << 20) in rows:
-        a = rows[8]["mpi_s"]
-        b = (1 << 20) / max(rows[1 << 20]["mpi_s"] - a, 1e-12)
-        net["alpha_s"], net["bytes_per_s"] = a, b
+    by = {int(k): v for k, v in pp.get("by_ranks", {}).items()}
+    if pp.get("status") == "ok" and by:
+        two = by[min(by)]  # two ranks, a core each where there are two
+        net["alpha_s"], net["bytes_per_s"] = two["alpha_s"], two["bytes_per_s"]
     with open(out, "w") as f:
         json.dump(net, f, indent=1)
     return net
@@ -215,7 +236,8 @@ def measured_costs(exe, image, entries, out_dir, path):
         net["seconds_per_pixel_copied"] = statistics.median(mus)
     net["about"] = (f"Calibrated by scripts/evaluate from this machine's runs: alpha "
                     f"{net['alpha_s'] * 1e6:.3g} us and beta {net['bytes_per_s'] / 1e9:.3g} GB/s from "
-                    "the plain MPI ping-pong (8 B; 1 MiB, least of three medians), gamma "
+                    "the plain MPI ping-pong at the fewest ranks (8 B; 1 MiB; the least round trip of a job, "
+                    "the median of the jobs), gamma "
                     f"({net['seconds_per_pixel'] * 1e9:.3g} ns a pixel blended) and mu "
                     f"({net.get('seconds_per_pixel_copied', 0) * 1e9:.3g} ns a pixel copied) the "
                     "medians of what the compositors measured at start-up; the memory system as in "
@@ -294,7 +316,8 @@ def main():
             cfgs = [c for c in cfgs if c[0] in only]
         progress = Progress(len(cfgs) * p["reps"] + 4)
         t0 = time.monotonic()
-        pp = pingpong(os.path.abspath(a.build), p["pingpong"], os.path.join(runs_dir, "pingpong.json"))
+        pp = pingpong(os.path.abspath(a.build), p["pingpong"], p["comp_ranks"], p["reps"],
+                      os.path.join(runs_dir, "pingpong.json"))
         progress.say(f"ping-pong: {pp['status']}")
         calibrate(os.path.join(nets, "local.json"), pp, os.path.join(out, "local-calibrated.json"))
         entries = list(kept)

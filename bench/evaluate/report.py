@@ -265,14 +265,21 @@ def pingpong_section(R, md):
         return None
     pp = json.load(open(path))
     md += ["", "## Ping-pong and the calibrated local model", "",
-           "`mpirun -np 2 build/release/bench/brickray_mpi_pingpong`: one-way seconds a message, "
-           "the median of single round trips.", ""]
+           "`mpirun --bind-to core:overload-allowed --map-by core -np P "
+           "build/release/bench/brickray_mpi_pingpong 200` (ranks 0 and 1 of a P-rank job, launched "
+           "as the compositor runs are; the others wait): one-way seconds a message.", ""]
     if pp["status"] != "ok":
         md.append(f"Not run: {pp.get('error', pp['status'])}.")
         return pp
-    md += ["| message (bytes) | plain MPI (us) | brickray's communicator (us) |", "|---|---|---|"]
+    md += ["| message (bytes) | plain MPI, median (us) | brickray's communicator, median (us) | "
+           "plain MPI, least (us) |", "|---|---|---|---|"]
     for b, r in sorted(pp["rows"].items(), key=lambda kv: int(kv[0])):
-        md.append(f"| {b} | {1e6 * r['mpi_s']:.2f} | {1e6 * r['comm_s']:.2f} |")
+        md.append(f"| {b} | {1e6 * r['mpi_s']:.2f} | {1e6 * r['comm_s']:.2f} | {1e6 * r['mpi_least_s']:.2f} |")
+    md += ["", "The link each P's runs are held against (the least round trip of a job, the median "
+           "of the jobs): " + ", ".join(
+               f"P = {P}: alpha {1e6 * v['alpha_s']:.2f} us (8 B), beta {v['bytes_per_s'] / 1e9:.2f} "
+               f"GB/s (1 MiB), {v['jobs']} job(s)"
+               for P, v in sorted(pp["by_ranks"].items(), key=lambda kv: int(kv[0]))) + "."]
     net = json.load(open(os.path.join(R.out, "local-calibrated.json")))
     md += ["", f"Calibrated local model (`local-calibrated.json`): alpha {1e6 * net['alpha_s']:.3g} us, "
            f"beta {net['bytes_per_s'] / 1e9:.3g} GB/s, gamma {1e9 * net['seconds_per_pixel']:.3g} ns a pixel blended, "
@@ -315,19 +322,19 @@ def targets_section(R, md, sp, one, checks, auto, pp):
         md.append(f"| auto within 10% of the fastest, P = {P} | auto → {chose} {ms(t)} ms, fastest "
                   f"{best} {ms(tb)} ms ({t / tb:.2f}x) | {verdict(t <= 1.1 * tb)} |")
     if pp and pp.get("status") == "ok":
-        a_mpi = pp["rows"]["8"]["mpi_s"]
-        # As evaluate.calibrate: a loaded machine can time 1 MiB no slower than 8 B.
-        b_mpi = 2**20 / max(pp["rows"][str(2**20)]["mpi_s"] - a_mpi, 1e-12)
-        js = [c[0] for c in checks]
-        al = [j["cost_alpha_s"] for by in compositor_tables(R, None).values() for j in by.values()]
-        be = [j["cost_bytes_per_s"] for by in compositor_tables(R, None).values() for j in by.values()]
-        if al and js:
-            ok_a = sum(1 for a in al if 0.5 <= a / a_mpi <= 2)
-            ok_b = sum(1 for b in be if 0.5 <= b / b_mpi <= 2)
+        # Each run's start-up alpha and beta against the ping-pong of a job of its own P (Open MPI
+        # yields in its waits once ranks outnumber cores, which the link then costs).
+        link = {int(P): v for P, v in pp["by_ranks"].items()}
+        runs = [(P, j) for by in compositor_tables(R, None).values() for P, j in by.items() if P in link]
+        if runs:
+            ok_a = sum(1 for P, j in runs if 0.5 <= j["cost_alpha_s"] / link[P]["alpha_s"] <= 2)
+            ok_b = sum(1 for P, j in runs if 0.5 <= j["cost_bytes_per_s"] / link[P]["bytes_per_s"] <= 2)
+            ra = [j["cost_alpha_s"] / link[P]["alpha_s"] for P, j in runs]
+            rb = [j["cost_bytes_per_s"] / link[P]["bytes_per_s"] for P, j in runs]
             md.append(f"| alpha and beta (each run's start-up measurement) within 2x of the ping-pong "
-                      f"({1e6 * a_mpi:.2f} us, {b_mpi / 1e9:.2f} GB/s) | alpha {ok_a} of {len(al)} runs, "
-                      f"beta {ok_b} of {len(be)} (alpha {1e6 * statistics.median(al):.2f} us, beta "
-                      f"{statistics.median(be) / 1e9:.2f} GB/s, medians) | {verdict(ok_a == len(al) and ok_b == len(be))} |")
+                      f"at its P | alpha {ok_a} of {len(runs)} runs ({min(ra):.2f}–{max(ra):.2f}x), "
+                      f"beta {ok_b} of {len(runs)} ({min(rb):.2f}–{max(rb):.2f}x) | "
+                      f"{verdict(ok_a == len(runs) and ok_b == len(runs))} |")
     md.append("")
 
 

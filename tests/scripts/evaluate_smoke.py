@@ -84,6 +84,14 @@ def problems(out):
                     f"{1e3 * j['composite_predicted_s_median']:.2f} |")
             if want not in md:
                 bad.append(f"compositor row {want} not in the report")
+    # The ping-pong ran and parsed (its table once gained columns and the report silently lost
+    # the link it holds the runs' alpha and beta against), and the target row is there.
+    pp = json.load(open(os.path.join(out, "runs", "pingpong.json")))
+    if pp.get("status") != "ok" or "2" not in pp.get("by_ranks", {}):
+        bad.append(f"the ping-pong did not give the P = 2 link ({pp.get('status')}: {pp.get('error', '')})")
+    elif not re.search(r"^\| alpha and beta \(each run's start-up measurement\) within 2x of the "
+                       r"ping-pong at its P \| alpha \d+ of \d+ runs", md, re.M):
+        bad.append("the alpha and beta target is not in the targets table")
     sims = json.load(open(os.path.join(out, "runs", "simulate.json")))
     for P, s in sims["stampede2"]["binary-swap"].items():
         if not re.search(rf"^\| {P} \| [0-9.]+ \| {1e3 * s:.2f} \|", md, re.M):
