@@ -26,18 +26,22 @@ double median(std::vector<double> v) {
 // collective (it sleeps there after its first millisecond), so that where ranks outnumber cores
 // (P = 3, 4 on 2) the pair has the cores to itself; each rank times its own side. Every message is
 // answered before the next is sent, and send() never blocks, so the pair cannot deadlock. Each
-// figure is the MINIMUM over the single round trips of at least 3 ms of ping-pong after two
-// warm-up ones (and at least 50 small and 20 large ones): a round trip is never faster than the
-// link allows, and one that was descheduled (a scheduling quantum, milliseconds) or shared its
-// core with a rank still spinning into its wait is only slower, so the minimum is the link's
-// time. (The first round trip between two ranks took most of 3 ms; counted from the start, the
-// other 50 then ran within the first millisecond, while a waiting rank on the same core still
-// spun, and every one of them measured 5.3 us against 1.05 in about one job of five at P = 4.) (The
-// lower quartile, as this took before, measured 5-67 us at P = 3, 4 against MPI's 0.5; the mean of
-// a few, before that, 22 us.) The large message is 1 MiB, the size of the compositing frames of a
-// 1024x933 image, sent through the communicator as the compositors send (reused buffers, no
-// copies). The allreduceMax keeps the slowest pair and is exact, so every rank ends with
-// bit-identical costs.
+// figure is the MINIMUM over the single round trips of at least 8 ms (small) or 3 ms (large) of
+// ping-pong after two warm-up ones (and at least 50 small and 20 large ones). 8 ms for the small
+// one: at P = 8 on 2 cores the first pair measured 10-15 us in every job against 0.9 for the
+// others and for plain MPI, over a 3 ms window (every round trip of it ~31 us; with Open MPI's
+// yield when idle turned off, 0.4 us: probably the waiting ranks, still leaving the collective
+// before it, yielding the core to each other in their polls); with 8 ms every pair measured
+// 0.93-0.99 us in 8 jobs (docs/perf.md, session s19). A round trip is never faster than the link
+// allows, and one that was descheduled (a scheduling quantum, milliseconds) or shared its core with
+// a rank still spinning into its wait is only slower, so the minimum is the link's time. (The first
+// round trip between two ranks took most of 3 ms; counted from the start, the other 50 then ran
+// within the first millisecond, while a waiting rank on the same core still spun, and every one of
+// them measured 5.3 us against 1.05 in about one job of five at P = 4.) (The lower quartile, as
+// this took before, measured 5-67 us at P = 3, 4 against MPI's 0.5; the mean of a few, before that,
+// 22 us.) The large message is 1 MiB, the size of the compositing frames of a 1024x933 image, sent
+// through the communicator as the compositors send (reused buffers, no copies). The allreduceMax
+// keeps the slowest pair and is exact, so every rank ends with bit-identical costs.
 CommCosts measureCosts(Communicator& comm, int width, int height) {
   const int r = comm.rank(), partner = r ^ 1;
   const uint64_t sentBefore = comm.bytesSent();
@@ -80,18 +84,18 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   for (int pair = 0; pair < kPairs && 2 * pair + 1 < comm.size(); ++pair) {
     double none = 0;
     if (r / 2 == pair) {
-      auto oneWay = [&](size_t bytes, int reps) {
+      auto oneWay = [&](size_t bytes, int reps, double window) {
         Bytes msg(bytes);
         double best = INFINITY;
         auto start = Clock::now();
         for (int i = 0;; ++i) {
           auto t0 = Clock::now();
-          if (i == 2) start = t0;  // the 3 ms count from the end of the warm-up
+          if (i == 2) start = t0;  // the window counts from the end of the warm-up
           // Both sides stop together: the even rank decides and says so in the first byte of
           // the message it sends, which comes back unchanged.
           bool last = false;
           if (r % 2 == 0) {
-            last = i >= reps + 1 && secondsSince(start) >= 3e-3;
+            last = i >= reps + 1 && secondsSince(start) >= window;
             msg[0] = std::byte(last);
             comm.send(partner, kProbeTag, std::move(msg));
             msg = comm.recv(partner, kProbeTag);
@@ -107,8 +111,8 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
         return best;
       };
       constexpr size_t kBig = size_t(1) << 20;
-      const double small = oneWay(8, 50);
-      const double big = oneWay(kBig, 20);
+      const double small = oneWay(8, 50, 8e-3);
+      const double big = oneWay(kBig, 20, 3e-3);
       v[0] = small;
       v[1] = (big > small ? big - small : big) / double(kBig);
     }
