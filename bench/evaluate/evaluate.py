@@ -140,41 +140,49 @@ def mpi_env():
     return env
 
 
-def pingpong(build, reps, ranks, jobs, out):
-    """The plain MPI ping-pong of bench/mpi between ranks 0 and 1 of a job of each P in `ranks`
-    (the others wait), launched as the compositor runs are, `jobs` jobs a P, as
-    bench/cost_report.sh does: by P, the least one-way seconds of 8 B and the bandwidth of 1 MiB
-    of each job (the least round trip is what the link allows: one descheduled is only slower),
-    and the median over the jobs; the medians of each message size's one-way time (plain MPI and
-    brickray's communicator) of the first P's first job for the table."""
+def pingpong_job(build, ranks, reps):
+    """One job of the plain MPI ping-pong of bench/mpi between ranks 0 and 1 of `ranks` (the others
+    wait), launched as the compositor runs are: (its table {bytes: one-way seconds, median and
+    least}, the least one-way seconds of 8 B, the bandwidth of 1 MiB's least) -- the least round
+    trip is what the link allows, one descheduled is only slower -- or None where it failed."""
     exe = os.path.join(build, "bench", "brickray_mpi_pingpong")
-    if not os.access(exe, os.X_OK):
-        return dict(status="missing", error=f"{exe} not built (BRICKRAY_BENCH=ON)")
-    by_ranks, rows, outputs, rc = {}, {}, [], 0
+    r = subprocess.run(mpirun(ranks, bound=True) + [exe, str(reps)], capture_output=True, text=True,
+                       env=mpi_env())
+    job = {}
+    for line in r.stdout.splitlines():
+        f = line.split()
+        if len(f) == 9 and f[0].isdigit():
+            job[int(f[0])] = dict(mpi_s=float(f[1]), comm_s=float(f[3]), mpi_least_s=float(f[7]),
+                                  least_bytes_per_s=float(f[8]))
+    if r.returncode != 0 or 8 not in job or (1 << 20) not in job:
+        return None
+    return job, job[8]["mpi_least_s"], job[1 << 20]["least_bytes_per_s"]
+
+
+def pingpong(build, reps, ranks, jobs, out):
+    """The ping-pong before the runs, `jobs` jobs at each P in `ranks`, as bench/cost_report.sh
+    runs it: by P the median over the jobs of each job's least 8 B time and 1 MiB bandwidth (the
+    local model's calibration takes the fewest ranks'); the first job's table for the report.
+    Each compositor run also gets a job of its own just before it (the run's `link`): this VM's
+    link between its two cores moved between 0.17 us / 20-25 GB/s and 0.37 us / 10 GB/s from one
+    minute to the next, so a ping-pong minutes before a run can time another link."""
+    if not os.access(os.path.join(build, "bench", "brickray_mpi_pingpong"), os.X_OK):
+        return dict(status="missing", error="brickray_mpi_pingpong not built (BRICKRAY_BENCH=ON)")
+    by_ranks, rows = {}, {}
     for P in ranks:
         least = []
         for _ in range(jobs):
-            r = subprocess.run(mpirun(P, bound=True) + [exe, str(reps)], capture_output=True,
-                               text=True, env=mpi_env())
-            rc = rc or r.returncode
-            outputs.append(r.stdout)
-            job = {}
-            for line in r.stdout.splitlines():
-                f = line.split()
-                if len(f) == 9 and f[0].isdigit():
-                    job[int(f[0])] = dict(mpi_s=float(f[1]), comm_s=float(f[3]),
-                                          mpi_least_s=float(f[7]), least_bytes_per_s=float(f[8]))
-            if 8 in job and (1 << 20) in job:
-                least.append((job[8]["mpi_least_s"], job[1 << 20]["least_bytes_per_s"]))
-            if not rows:
-                rows = job
+            got = pingpong_job(build, P, reps)
+            if got:
+                rows = rows or got[0]
+                least.append(got[1:])
         if least:
             by_ranks[P] = dict(alpha_s=statistics.median(a for a, _ in least),
                                bytes_per_s=statistics.median(b for _, b in least), jobs=len(least))
-    ok = rc == 0 and 8 in rows and all(P in by_ranks for P in ranks)
-    res = dict(status="ok" if ok else "failed", rows=rows, by_ranks=by_ranks, output=outputs)
+    ok = all(P in by_ranks for P in ranks)
+    res = dict(status="ok" if ok else "failed", rows=rows, by_ranks=by_ranks)
     if not ok:
-        res["error"] = f"exit {rc}" if rc else "the ping-pong printed no table"
+        res["error"] = "the ping-pong failed or printed no table"
     with open(out, "w") as f:
         json.dump(res, f, indent=1, sort_keys=True)
     return res
@@ -323,7 +331,11 @@ def main():
         entries = list(kept)
         for rep in range(1, p["reps"] + 1):
             for cfg in cfgs:
+                link = pingpong_job(os.path.abspath(a.build), cfg[3], p["pingpong"]) \
+                    if cfg[0] == "compositors" else None
                 e = bench(exe, p, cfg, rep, runs_dir)
+                if link:
+                    e["link"] = dict(alpha_s=link[1], bytes_per_s=link[2])
                 entries.append(e)
                 progress.say(f"{cfg[0]} {cfg[1]} ({cfg[3]} rank(s) x {cfg[4]} thread(s), "
                              f"{cfg[5][0]}x{cfg[5][1]}): {e['status']}"

@@ -275,8 +275,9 @@ def pingpong_section(R, md):
            "plain MPI, least (us) |", "|---|---|---|---|"]
     for b, r in sorted(pp["rows"].items(), key=lambda kv: int(kv[0])):
         md.append(f"| {b} | {1e6 * r['mpi_s']:.2f} | {1e6 * r['comm_s']:.2f} | {1e6 * r['mpi_least_s']:.2f} |")
-    md += ["", "The link each P's runs are held against (the least round trip of a job, the median "
-           "of the jobs): " + ", ".join(
+    md += ["", "Each compositor run is held against the ping-pong job run just before it (this "
+           "VM's link between its cores changed from minute to minute), and these before the runs "
+           "(the least round trip of a job, the median of the jobs) calibrate the local model: " + ", ".join(
                f"P = {P}: alpha {1e6 * v['alpha_s']:.2f} us (8 B), beta {v['bytes_per_s'] / 1e9:.2f} "
                f"GB/s (1 MiB), {v['jobs']} job(s)"
                for P, v in sorted(pp["by_ranks"].items(), key=lambda kv: int(kv[0]))) + "."]
@@ -322,15 +323,17 @@ def targets_section(R, md, sp, one, checks, auto, pp):
         md.append(f"| auto within 10% of the fastest, P = {P} | auto → {chose} {ms(t)} ms, fastest "
                   f"{best} {ms(tb)} ms ({t / tb:.2f}x) | {verdict(t <= 1.1 * tb)} |")
     if pp and pp.get("status") == "ok":
-        # Each run's start-up alpha and beta against the ping-pong of a job of its own P (Open MPI
-        # yields in its waits once ranks outnumber cores, which the link then costs).
-        link = {int(P): v for P, v in pp["by_ranks"].items()}
-        runs = [(P, j) for by in compositor_tables(R, None).values() for P, j in by.items() if P in link]
+        # Each run's start-up alpha and beta against the ping-pong job just before it (its `link`),
+        # else against the jobs of its P before the runs (Open MPI yields in its waits once ranks
+        # outnumber cores, which the link then costs).
+        by_p = {int(P): v for P, v in pp["by_ranks"].items()}
+        runs = [(e["j"], e.get("link") or by_p.get(e["ranks"])) for e in R.group("compositors")]
+        runs = [(j, l) for j, l in runs if l]
         if runs:
-            ok_a = sum(1 for P, j in runs if 0.5 <= j["cost_alpha_s"] / link[P]["alpha_s"] <= 2)
-            ok_b = sum(1 for P, j in runs if 0.5 <= j["cost_bytes_per_s"] / link[P]["bytes_per_s"] <= 2)
-            ra = [j["cost_alpha_s"] / link[P]["alpha_s"] for P, j in runs]
-            rb = [j["cost_bytes_per_s"] / link[P]["bytes_per_s"] for P, j in runs]
+            ra = [j["cost_alpha_s"] / l["alpha_s"] for j, l in runs]
+            rb = [j["cost_bytes_per_s"] / l["bytes_per_s"] for j, l in runs]
+            ok_a = sum(1 for r in ra if 0.5 <= r <= 2)
+            ok_b = sum(1 for r in rb if 0.5 <= r <= 2)
             md.append(f"| alpha and beta (each run's start-up measurement) within 2x of the ping-pong "
                       f"at its P | alpha {ok_a} of {len(runs)} runs ({min(ra):.2f}–{max(ra):.2f}x), "
                       f"beta {ok_b} of {len(runs)} ({min(rb):.2f}–{max(rb):.2f}x) | "
@@ -393,7 +396,9 @@ def write(out, started=None):
           f"{p['weak_frames']} to P = {max(p.get('weak_ranks', p['ranks']))}, compositors {p['comp_frames']}"
           + (f" of `{comp_volume}`" if comp_volume != p["volume"] else "") + "), "
           f"{p['reps']} run(s) of each configuration. Every rank runs under `mpirun --oversubscribe "
-          "--bind-to none`; configurations with more ranks x threads than cores time-share them."
+          "--bind-to none`, but the compositor runs and their ping-pongs (one thread a rank) under "
+          "`--bind-to core:overload-allowed --map-by core` (rank r on core r mod cores, the same in "
+          "every job); configurations with more ranks x threads than cores time-share them."
           + (f" The groups {', '.join(R.meta['rerun'])} were run again into this folder later (`--only`)."
              if R.meta.get("rerun") else ""), ""]
     targets_section(R, md, sp, one, checks, auto, pp)
