@@ -120,7 +120,9 @@ def bench(exe, p, cfg, rep, runs_dir):
     entry = dict(group=group, name=name, renderer=renderer, ranks=ranks, threads=threads,
                  volume=volume, image=[w, h], frames=frames, options=extra, rep=rep,
                  stats=os.path.relpath(stats, os.path.dirname(runs_dir)),
-                 command=" ".join(["mpirun", "-np", str(ranks), "brickray"] + cmd[len(launch) + 1:]))
+                 command=" ".join(["mpirun", "-np", str(ranks), "brickray"] +
+                                  [os.path.relpath(stats, os.path.dirname(runs_dir)) if a == stats else a
+                                   for a in cmd[len(launch) + 1:]]))
     r = subprocess.run(cmd, capture_output=True, text=True, env=mpi_env())
     lines = r.stderr.strip().splitlines()
     err = next((l for l in lines if l.startswith("brickray")), lines[-1] if lines else "")
