@@ -333,19 +333,24 @@ def main():
         entries = list(kept)
         for rep in range(1, p["reps"] + 1):
             for cfg in cfgs:
+                t_run = time.monotonic()
                 link = pingpong_job(os.path.abspath(a.build), cfg[3], p["pingpong"]) \
                     if cfg[0] == "compositors" else None
                 e = bench(exe, p, cfg, rep, runs_dir)
                 if link:
                     e["link"] = dict(alpha_s=link[1], bytes_per_s=link[2])
+                e["seconds"] = time.monotonic() - t_run
                 entries.append(e)
                 progress.say(f"{cfg[0]} {cfg[1]} ({cfg[3]} rank(s) x {cfg[4]} thread(s), "
                              f"{cfg[5][0]}x{cfg[5][1]}): {e['status']}"
                              + (f" ({e['error']})" if e["status"] != "ok" else ""))
         simulations(exe, p, entries, out, nets, progress)
-        seconds = time.monotonic() - t0 + (old["seconds"] if only else 0)
+        # With --only, the earlier run's time is that of the runs kept from it (each entry's own
+        # seconds), not its whole wall time, which also held the groups run again here.
+        kept_s = sum(e.get("seconds", 0) for e in kept)
+        seconds = time.monotonic() - t0 + kept_s
         meta = dict(mode=mode, plan=p, cores=cores, machine=dict(mach, load_at_end=os.getloadavg()[0]),
-                    seconds=seconds, wall_earlier_s=old.get("wall_s", old["seconds"]) if only else 0,
+                    seconds=seconds, wall_earlier_s=kept_s,
                     runs=entries, rerun=only)
         with open(manifest, "w") as f:
             json.dump(meta, f, indent=1)
