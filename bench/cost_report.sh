@@ -60,18 +60,16 @@ done
 echo "load $(cut -d' ' -f1 /proc/loadavg) at the end"
 python3 - "$out" "$cores" <<'PY'
 import glob, json, os, statistics, sys
+sys.path.insert(0, "bench/evaluate")
+import pingpong
 out, cores = sys.argv[1], int(sys.argv[2])
 # By P: plain MPI's least one-way time at 8 B and bandwidth at 1 MiB of each repetition's job,
 # then the median over the repetitions of each.
 pings = {}
 for path in glob.glob(os.path.join(out, "pingpong-*-*.txt")):
     p = int(os.path.basename(path)[:-4].split("-")[1])
-    rows = {}
-    for line in open(path):
-        f = line.split()
-        if f and f[0].isdigit():
-            rows[int(f[0])] = (float(f[7]), float(f[8]))  # least one-way s, least B/s
-    pings.setdefault(p, []).append((rows[8][0], rows[1 << 20][1]))
+    rows = pingpong.parse(open(path).read())
+    pings.setdefault(p, []).append((rows[8]["mpi_least_s"], rows[1 << 20]["least_bytes_per_s"]))
 ping = {p: (statistics.median(a for a, _ in v), statistics.median(b for _, b in v))
         for p, v in pings.items()}
 # Per P and compositor, the median over the repetitions of each figure; auto's pick is the one

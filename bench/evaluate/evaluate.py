@@ -13,6 +13,7 @@ import subprocess
 import sys
 import time
 
+import pingpong
 import report
 
 COMPOSITORS = ["direct-send", "binary-swap", "radix-k", "tree", "reduce"]
@@ -112,6 +113,7 @@ def bench(exe, p, cfg, rep, runs_dir):
     group, name, renderer, ranks, threads, (w, h), frames, extra = cfg
     slug = re.sub(r"[^a-z0-9]+", "-", f"{group}-{name}".lower()).strip("-")
     stats = os.path.join(runs_dir, f"{slug}.r{rep}.json")
+    rel = os.path.relpath(stats, os.path.dirname(runs_dir))  # as the report names it
     volume = volume_of(p, group)
     launch = mpirun(ranks, bound=group == "compositors")
     cmd = launch + [exe, "bench", volume, "--size", f"{w}x{h}", "--threads", str(threads),
@@ -119,10 +121,8 @@ def bench(exe, p, cfg, rep, runs_dir):
                            "--stats", stats] + extra
     entry = dict(group=group, name=name, renderer=renderer, ranks=ranks, threads=threads,
                  volume=volume, image=[w, h], frames=frames, options=extra, rep=rep,
-                 stats=os.path.relpath(stats, os.path.dirname(runs_dir)),
-                 command=" ".join(["mpirun", "-np", str(ranks), "brickray"] +
-                                  [os.path.relpath(stats, os.path.dirname(runs_dir)) if a == stats else a
-                                   for a in cmd[len(launch) + 1:]]))
+                 stats=rel, command=" ".join(["mpirun", "-np", str(ranks), "brickray"] +
+                                             [rel if a == stats else a for a in cmd[len(launch) + 1:]]))
     r = subprocess.run(cmd, capture_output=True, text=True, env=mpi_env())
     lines = r.stderr.strip().splitlines()
     err = next((l for l in lines if l.startswith("brickray")), lines[-1] if lines else "")
@@ -148,20 +148,17 @@ def pingpong_job(build, ranks, reps):
     least}, the least one-way seconds of 8 B, the bandwidth of 1 MiB's least) -- the least round
     trip is what the link allows, one descheduled is only slower -- or None where it failed."""
     exe = os.path.join(build, "bench", "brickray_mpi_pingpong")
+    if not os.access(exe, os.X_OK):
+        return None
     r = subprocess.run(mpirun(ranks, bound=True) + [exe, str(reps)], capture_output=True, text=True,
                        env=mpi_env())
-    job = {}
-    for line in r.stdout.splitlines():
-        f = line.split()
-        if len(f) == 9 and f[0].isdigit():
-            job[int(f[0])] = dict(mpi_s=float(f[1]), comm_s=float(f[3]), mpi_least_s=float(f[7]),
-                                  least_bytes_per_s=float(f[8]))
+    job = pingpong.parse(r.stdout)
     if r.returncode != 0 or 8 not in job or (1 << 20) not in job:
         return None
     return job, job[8]["mpi_least_s"], job[1 << 20]["least_bytes_per_s"]
 
 
-def pingpong(build, reps, ranks, jobs, out):
+def pingpong_before(build, reps, ranks, jobs, out):
     """The ping-pong before the runs, `jobs` jobs at each P in `ranks`, as bench/cost_report.sh
     runs it: by P the median over the jobs of each job's least 8 B time and 1 MiB bandwidth (the
     local model's calibration takes the fewest ranks'); the first job's table for the report.
@@ -326,7 +323,7 @@ def main():
             cfgs = [c for c in cfgs if c[0] in only]
         progress = Progress(len(cfgs) * p["reps"] + 4)
         t0 = time.monotonic()
-        pp = pingpong(os.path.abspath(a.build), p["pingpong"], p["comp_ranks"], p["reps"],
+        pp = pingpong_before(os.path.abspath(a.build), p["pingpong"], p["comp_ranks"], p["reps"],
                       os.path.join(runs_dir, "pingpong.json"))
         progress.say(f"ping-pong: {pp['status']}")
         calibrate(os.path.join(nets, "local.json"), pp, os.path.join(out, "local-calibrated.json"))
