@@ -18,8 +18,10 @@
 # predicts a rank with a core of its own; where P exceeds the cores
 # (P = 3, 4 on 2) wall time also holds the time a rank sat descheduled, which is the machine's
 # sharing and not compositing, so the verdict is on CPU seconds for every P and the wall time
-# (composite_s_max) is shown beside it. Met: predicted within 20% of measured; auto within 10%
-# of the fastest compositor's measured; alpha and beta within 2x of the ping-pong.
+# (composite_s_max) is shown beside it. Met: predicted within 20% of measured; auto's choice
+# within 10% of the fastest compositor's measured (bench/evaluate/autopick.py: the frames auto
+# composited, each costed as the compositor it chose measured on that frame in its own runs;
+# auto's own runs beside it); alpha and beta within 2x of the ping-pong.
 # Every run is repeated REPS times, the compositors alternating within each repetition, and each
 # figure is the median over the repetitions: from one job to the next the same compositor's
 # median moved by 10% on this shared machine, as much as auto's margin.
@@ -61,7 +63,7 @@ echo "load $(cut -d' ' -f1 /proc/loadavg) at the end"
 python3 - "$out" "$cores" <<'PY'
 import glob, json, os, statistics, sys
 sys.path.insert(0, "bench/evaluate")
-import pingpong
+import autopick, pingpong
 out, cores = sys.argv[1], int(sys.argv[2])
 # By P: plain MPI's least one-way time at 8 B and bandwidth at 1 MiB of each repetition's job,
 # then the median over the repetitions of each.
@@ -77,8 +79,9 @@ ping = {p: (statistics.median(a for a, _ in v), statistics.median(b for _, b in 
 reps = {}
 for path in glob.glob(os.path.join(out, "*-*-*.json")):
     p, rest = os.path.basename(path)[:-5].split("-", 1)
-    c = rest.rsplit("-", 1)[0]
-    reps.setdefault((int(p), c), []).append(json.load(open(path)))
+    c, rep = rest.rsplit("-", 1)
+    reps.setdefault((int(p), c), []).append((int(rep), json.load(open(path))))
+reps = {k: [j for _, j in sorted(v, key=lambda x: x[0])] for k, v in reps.items()}
 runs = {}
 for key, js in reps.items():
     j = {k: statistics.median(x[k] for x in js) for k in
@@ -127,17 +130,19 @@ for (p, c) in sorted(runs, key=lambda k: (k[0], k[1] == "auto", k[1])):
 print(f"\npredicted within 20% of measured CPU: {met} of {total}; simulated within 20%: "
       f"{sim_met} of {sim_total}; alpha and beta within 2x of the ping-pong: {ab_ok} of "
       f"{ab_total} runs (each the median of {max(len(v) for v in reps.values())} jobs)\n")
-print("| P | auto picked | its CPU ms | fastest | its CPU ms | auto / fastest | within 10% |")
-print("|---|---|---|---|---|---|---|")
-for p in sorted({k[0] for k in runs}):
-    if (p, "auto") not in runs:
+# auto against the fastest (bench/evaluate/autopick.py): its choice costed frame by frame from
+# the other compositors' runs of the same views (the verdict), and its own runs beside it.
+print("| P | auto ran (frames) | its choice, CPU ms | fastest | its CPU ms | choice / fastest | "
+      "within 10% | auto's own runs, CPU ms | own / fastest | paired by repetition |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+for p in sorted({k[0] for k in reps}):
+    r = autopick.against_fastest({c: js for (q, c), js in reps.items() if q == p and c != "auto"},
+                                 reps.get((p, "auto"), []))
+    if not r:
         continue
-    auto = runs[(p, "auto")]
-    named = {c: j for (q, c), j in runs.items() if q == p and c != "auto"}
-    if not named:
-        continue
-    fast = min(named, key=lambda c: named[c]["composite_cpu_s_max_median"])
-    a, f = auto["composite_cpu_s_max_median"], named[fast]["composite_cpu_s_max_median"]
-    print(f"| {p} | {auto['compositor']} | {a * 1e3:.2f} | {fast} | {f * 1e3:.2f} | {a / f:.2f} | "
-          f"{'met' if a <= 1.1 * f else 'NOT'} |")
+    choice = (f"{r['choice_s'] * 1e3:.2f} | {r['choice_best']} | {r['choice_fastest_s'] * 1e3:.2f} | "
+              f"{r['choice']:.2f} | {'met' if r['choice'] <= 1.1 else 'NOT'}"
+              if r["choice"] is not None else f" | {r['fastest']} | {r['fastest_s'] * 1e3:.2f} | | ")
+    print(f"| {p} | {autopick.picks_text(r['picks'])} | {choice} | {r['own_s'] * 1e3:.2f} | "
+          f"{r['own']:.2f} | {r['paired']:.2f} |")
 PY

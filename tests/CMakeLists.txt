@@ -66,6 +66,11 @@ if(BRICKRAY_MPI)
     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
 
+# auto against the fastest compositor as scripts/evaluate and bench/cost_report.sh judge it
+# (bench/evaluate/autopick.py), on synthetic stats.
+add_test(NAME scripts.autopick
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/autopick_test.py ${CMAKE_SOURCE_DIR})
+
 # The set-up scripts (scripts/, .ci/run) on a copy with stubbed apt-get and cmake.
 add_test(NAME setup.scripts
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/setup_scripts.sh ${CMAKE_SOURCE_DIR})

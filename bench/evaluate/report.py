@@ -1,11 +1,13 @@
 """DIR/report.md and its plots from the runs evaluate.py left in DIR/runs (manifest.json, one
 stats file a run, pingpong.json, simulate.json). Where a measurement was repeated, every row of
-a configuration comes from its median run (by median frame time), named in the table of runs."""
+a configuration comes from its median run (by median frame time), named in the table of runs;
+auto against the fastest compositor takes every repetition (autopick.py)."""
 import json
 import os
 import statistics
 import time
 
+import autopick
 import figures
 
 COMPOSITORS = ["direct-send", "binary-swap", "radix-k", "tree", "reduce"]
@@ -38,6 +40,14 @@ class Runs:
     def get(self, group, name):
         e = self.by.get((group, name))
         return e if e and e["status"] == "ok" else None
+
+    def repetitions(self, group):
+        """{name: [stats of every ok run of it, in the order they ran]}."""
+        reps = {}
+        for e in self.meta["runs"]:
+            if e["group"] == group and e["status"] == "ok":
+                reps.setdefault(e["name"], []).append(e["j"])
+        return reps
 
     def group(self, group):
         return [e for (g, _), e in self.by.items() if g == group and e["status"] == "ok"]
@@ -207,14 +217,13 @@ def compositors_section(R, md, cap, sims):
     if meas:
         figures.compositors_local(meas, local, pred, os.path.join(R.out, "fig10_local.png"), cap)
         md += ["", "![compositors on this machine](fig10_local.png)"]
-    # Auto against the fastest measured at each P.
-    auto = []
+    # Auto against the fastest measured at each P (bench/evaluate/autopick.py).
+    reps, auto = R.repetitions("compositors"), []
     for P in ps:
-        a = t.get("auto", {}).get(P)
-        others = {c: t[c][P]["composite_cpu_s_max_median"] for c in COMPOSITORS if P in t.get(c, {})}
-        if a and others:
-            best = min(others, key=others.get)
-            auto.append((P, a["compositor"], a["composite_cpu_s_max_median"], best, others[best]))
+        r = autopick.against_fastest({c: reps.get(f"{P} {c}", []) for c in COMPOSITORS},
+                                     reps.get(f"{P} auto", []))
+        if r:
+            auto.append((P, r))
     return checks, auto
 
 
@@ -319,9 +328,18 @@ def targets_section(R, md, sp, one, checks, auto, pp):
                   f"{len(sm) - len(bad)} of {len(sm)} "
                   f"within (simulated/measured {min(r for *_, r in sm):.2f}–{max(r for *_, r in sm):.2f}) | "
                   f"{verdict(not bad)} |")
-    for P, chose, t, best, tb in auto:
-        md.append(f"| auto within 10% of the fastest, P = {P} | auto → {chose} {ms(t)} ms, fastest "
-                  f"{best} {ms(tb)} ms ({t / tb:.2f}x) | {verdict(t <= 1.1 * tb)} |")
+    for P, r in auto:
+        own = (f"; auto's own runs {ms(r['own_s'])} ms, {r['own']:.2f}x {r['fastest']} "
+               f"{ms(r['fastest_s'])} ms (paired by repetition {r['paired']:.2f}x)")
+        if r["choice"] is not None:
+            md.append(f"| auto's choice within 10% of the fastest, P = {P} | auto ran "
+                      f"{autopick.picks_text(r['picks'])} (frames); those frames cost "
+                      f"{ms(r['choice_s'])} ms with its choices, the fastest {r['choice_best']} "
+                      f"{ms(r['choice_fastest_s'])} ms ({r['choice']:.2f}x){own} | "
+                      f"{verdict(r['choice'] <= 1.1)} |")
+        else:  # stats without per-frame figures: auto's own runs are all there is
+            md.append(f"| auto within 10% of the fastest, P = {P} | auto → {r['picked']}{own} | "
+                      f"{verdict(r['own'] <= 1.1)} |")
     if pp and pp.get("status") == "ok":
         # Each run's start-up alpha and beta against the ping-pong job just before it (its `link`),
         # else against the jobs of its P before the runs (Open MPI yields in its waits once ranks

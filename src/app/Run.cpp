@@ -355,6 +355,7 @@ int runBench(Options& o, Communicator& comm) {
   int nx = o.frames / 2, ny = o.frames - nx;
   std::vector<double> frameS, compositeCpuS, predictedS;
   std::vector<FrameLayout> layouts;
+  RunStats r = baseStats(o, s);
   StageTimes sum;
   double samples = 0, sentMax = 0, sentTotal = 0, predicted = 0;
   bool progress = stderrIsTerminal() && !o.quiet && comm.rank() == 0;
@@ -364,6 +365,7 @@ int runBench(Options& o, Communicator& comm) {
     ss.render(v, o);
     frameS.push_back(f.times.total);
     compositeCpuS.push_back(f.times.compositeCpu);
+    if (ss.compositor) r.compositorFrames.push_back(f.report.algorithm);
     addStages(sum, f.times);
     predicted += f.report.predictedSeconds;
     predictedS.push_back(f.report.predictedSeconds);
@@ -374,7 +376,7 @@ int runBench(Options& o, Communicator& comm) {
   }
   if (progress) std::fprintf(stderr, "\n");
   int n = o.frames;
-  RunStats r = baseStats(o, s);
+  if (ss.compositor) r.compositeCpuFrames = compositeCpuS;
   r.frames = n;
   r.firstFrame = first;
   r.meanFrame = std::accumulate(frameS.begin(), frameS.end(), 0.0) / n;

@@ -102,6 +102,10 @@ void writeStats(const RunStats& s, const std::string& path, bool force) {
   j["peak_rss_bytes_max"] = s.peakRssMax;
   j["peak_rss_bytes_sum"] = s.peakRssSum;
   j["frame_s"] = s.frameSeconds;
+  if (!s.compositorFrames.empty()) {
+    j["composite_cpu_s_frames"] = s.compositeCpuFrames;
+    j["compositor_frames"] = s.compositorFrames;
+  }
   checkStatsPath(path, force);
   OutputFile out(path, "the stats file");
   const std::string text = j.dump(2) + "\n";

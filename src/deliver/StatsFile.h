@@ -39,6 +39,11 @@ struct RunStats {
   double compositeBytesSentMax = 0, compositeBytesSentTotal = 0;
   double peakRssMax = 0, peakRssSum = 0;
   std::vector<double> frameSeconds;  // every timed frame, for whoever wants the distribution
+  // Per timed frame with several ranks: the busiest rank's compositing work (compositeCpuMax's
+  // terms) and the compositor that ran it (auto's choice of that frame). Frame i of two bench
+  // runs of one configuration is the same view, so these pair a run of auto with the others'.
+  std::vector<double> compositeCpuFrames;
+  std::vector<std::string> compositorFrames;
   // The cost model's calibration after the last frame, for `brickray simulate --calibration`:
   // per kind of operation (costOpNames) fixed, per n, per m seconds; the last frame's layout
   // (per position its rank, rectangle x0 y0 x1 y1 and active pixels) and per rank the counts

@@ -37,6 +37,16 @@ if not P * s["samples_per_rank_min"] <= s["samples_per_frame"] * (1 + 1e-9) <= P
 for k in ["cost_alpha_s", "cost_bytes_per_s", "cost_s_per_pixel", "cost_s_per_pixel_copied",
           "composite_predicted_s", "composite_cpu_s_max", "composite_cpu_s_max_median"]:
     if not s[k] > 0: errs.append("%s is %r, not positive" % (k, s[k]))
+# Per frame: the compositor that ran it (the one named, or for auto one of the scheduled
+# algorithms, the last frame being the one the run names) and its work, whose median is the
+# median the run reports.
+cf, wf = s.get("compositor_frames", []), s.get("composite_cpu_s_frames", [])
+if len(cf) != s["frames"] or len(wf) != s["frames"]:
+    errs.append("%d compositor_frames, %d composite_cpu_s_frames for %d frames" % (len(cf), len(wf), s["frames"]))
+elif cf[-1] != s["compositor"] or not all(c in ("direct-send", "binary-swap", "radix-k", "tree", "reduce") for c in cf):
+    errs.append("compositor_frames %r against compositor %r" % (cf, s["compositor"]))
+elif abs(sorted(wf)[(len(wf) - 1) // 2] + sorted(wf)[len(wf) // 2] - 2 * s["composite_cpu_s_max_median"]) > 1e-12:
+    errs.append("the median of composite_cpu_s_frames %r is not composite_cpu_s_max_median %r" % (wf, s["composite_cpu_s_max_median"]))
 # CPU seconds of compositing work, less the spin of its waits, never exceed the wall time by
 # more than the granularity of the clocks (one thread a rank).
 if not s["composite_cpu_s_max"] <= s["composite_s_max"] * 1.05 + 2e-3:

@@ -84,6 +84,19 @@ def problems(out):
                     f"{1e3 * j['composite_predicted_s_median']:.2f} |")
             if want not in md:
                 bad.append(f"compositor row {want} not in the report")
+    # auto's choice, costed frame by frame from the other compositors' runs (one repetition in the
+    # smoke run): the ratio the targets table states.
+    comp = {e["name"].split()[1]: json.load(open(os.path.join(out, e["stats"])))
+            for e in ok if e["group"] == "compositors" and e["name"].startswith("2 ")}
+    if "auto" in comp:
+        cost = {c: j["composite_cpu_s_frames"] for c, j in comp.items() if c != "auto"}
+        mid = lambda v: sorted(v)[len(v) // 2] if len(v) % 2 else sum(sorted(v)[len(v) // 2 - 1:len(v) // 2 + 1]) / 2
+        best = min(cost, key=lambda c: mid(cost[c]))
+        chosen = mid([cost[c][i] for i, c in enumerate(comp["auto"]["compositor_frames"])])
+        x = chosen / mid(cost[best])
+        if not re.search(rf"^\| auto's choice within 10% of the fastest, P = 2 \| .* fastest {best} "
+                         rf"[0-9.]+ ms \({x:.2f}x\)", md, re.M):
+            bad.append(f"auto's choice at P = 2 ({x:.2f}x {best}) is not in the targets table")
     # The ping-pong ran and parsed (its table once gained columns and the report silently lost
     # the link it holds the runs' alpha and beta against), and the target row is there.
     pp = json.load(open(os.path.join(out, "runs", "pingpong.json")))
@@ -138,6 +151,12 @@ try:
         shutil.copytree(out, tam, dirs_exist_ok=True)
         os.remove(os.path.join(tam, "fig16_memory.png"))
         check(set(problems(tam)) - set(base), "the checker catches a missing plot")
+        # ... and an auto row whose ratio is not the per-frame costing's.
+        shutil.copytree(out, tam, dirs_exist_ok=True)
+        open(os.path.join(tam, "report.md"), "w").write(
+            re.sub(r"(auto's choice within 10% of the fastest, P = 2 \|.*? ms \()([0-9.]+)x",
+                   lambda m: m[1] + f"{float(m[2]) + 0.5:.2f}x", md))
+        check(set(problems(tam)) - set(base), "the checker catches a changed auto ratio")
 finally:
     shutil.rmtree(t, ignore_errors=True)
 print(f"evaluate_smoke: {'FAILED' if fails else 'passed'}")
