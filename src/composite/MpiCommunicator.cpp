@@ -78,20 +78,29 @@ void waitFor(MPI_Request* reqs, int n, double pollSeconds, double* spun,
 // app/ServeBroadcast.cpp), below MPI_TAG_UB's guaranteed minimum 32767.
 constexpr int kUnusedTag = 0x7FFE;
 
-// Seconds one try of a wait takes when nothing has arrived: the median of 9 rounds of 64 probes
-// for a tag no message carries.
+// CPU seconds one try of a wait takes when nothing has arrived: the median of 9 rounds of 64
+// probes for a tag no message carries, by the thread's CPU clock and by the wall clock, the
+// lesser of the two (one thread's CPU time cannot exceed its wall time; where a core is a rank's
+// the wall clock is the finer, as the CPU clock's two reads a round are system calls here). By
+// the wall clock alone it was the CPU's time only with a core a rank: where ranks outnumber
+// cores Open MPI yields the core in a probe that found nothing (mpi_yield_when_idle), and a try
+// took 25-35 us of wall time at P = 8 on 2 cores against 7-8 us of CPU (10 against 5 at P = 4),
+// so the tries a wait counts as spun subtracted from the compositing work more than it spent.
 double measurePollSeconds(MPI_Comm comm) {
-  std::vector<double> t;
+  std::vector<double> cpu, wall;
   for (int round = 0; round < 9; ++round) {
+    const double c0 = threadCpuSeconds();
     const auto t0 = Clock::now();
     for (int i = 0; i < 64; ++i) {
       int arrived = 0;
       MPI_Iprobe(MPI_ANY_SOURCE, kUnusedTag, comm, &arrived, MPI_STATUS_IGNORE);
     }
-    t.push_back(secondsSince(t0) / 64);
+    wall.push_back(secondsSince(t0) / 64);
+    cpu.push_back((threadCpuSeconds() - c0) / 64);
   }
-  std::nth_element(t.begin(), t.begin() + 4, t.end());
-  return t[4];
+  std::nth_element(cpu.begin(), cpu.begin() + 4, cpu.end());
+  std::nth_element(wall.begin(), wall.begin() + 4, wall.end());
+  return std::min(cpu[4], wall[4]);
 }
 
 }  // namespace
