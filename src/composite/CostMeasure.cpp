@@ -40,8 +40,9 @@ double median(std::vector<double> v) {
 // them measured 5.3 us against 1.05 in about one job of five at P = 4.) (The lower quartile, as
 // this took before, measured 5-67 us at P = 3, 4 against MPI's 0.5; the mean of a few, before that,
 // 22 us.) The large message is 1 MiB, the size of the compositing frames of a 1024x933 image, sent
-// through the communicator as the compositors send (reused buffers, no copies). The allreduceMax
-// keeps the slowest pair and is exact, so every rank ends with bit-identical costs.
+// through the communicator as the compositors send (reused buffers, no copies). The slowest pair
+// is kept (a pair twice as slow as the fastest measures again first, below); the reductions are
+// exact, so every rank ends with bit-identical costs.
 CommCosts measureCosts(Communicator& comm, int width, int height) {
   const int r = comm.rank(), partner = r ^ 1;
   const uint64_t sentBefore = comm.bytesSent();
@@ -81,7 +82,12 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   // At most the first kPairs pairs, one after the other: more would make start-up linear in P
   // (6 ms a pair) for pairs that, two neighbours each, share the first ones' kind of link.
   constexpr int kPairs = 4;
-  for (int pair = 0; pair < kPairs && 2 * pair + 1 < comm.size(); ++pair) {
+  constexpr size_t kBig = size_t(1) << 20;
+  const int pairs = std::min(kPairs, comm.size() / 2);
+  // Per pair its small and large one-way seconds (+inf where not measured), the same on every
+  // rank after the allreduceMin.
+  std::vector<double> oneWays(2 * size_t(pairs), INFINITY);
+  auto measurePair = [&](int pair) {
     double none = 0;
     if (r / 2 == pair) {
       auto oneWay = [&](size_t bytes, int reps, double window) {
@@ -110,13 +116,29 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
         }
         return best;
       };
-      constexpr size_t kBig = size_t(1) << 20;
-      const double small = oneWay(8, 50, 8e-3);
-      const double big = oneWay(kBig, 20, 3e-3);
-      v[0] = small;
-      v[1] = (big > small ? big - small : big) / double(kBig);
+      oneWays[2 * size_t(pair)] = oneWay(8, 50, 8e-3);
+      oneWays[2 * size_t(pair) + 1] = oneWay(kBig, 20, 3e-3);
     }
     comm.allreduceMax(&none, 1);  // the others wait here while this pair measures
+  };
+  for (int pair = 0; pair < pairs; ++pair) measurePair(pair);
+  comm.allreduceMin(oneWays.data(), int(oneWays.size()));
+  // A pair more than twice as slow as the fastest, small or large, measures once more and keeps
+  // the lesser of its two: at P = 8 on 2 cores one job in 36 measured one pair's small one-way
+  // at 5.2 us against 1.0 for the others and for plain MPI (docs/perf.md, session s20), where the
+  // pair never had its two cores together over its 8 ms. A link that is slower (a pair across a
+  // switch) is slower again the second time; the lesser of two is still its time.
+  double least[2] = {INFINITY, INFINITY};
+  for (int p = 0; p < pairs; ++p)
+    for (int k = 0; k < 2; ++k) least[k] = std::min(least[k], oneWays[2 * size_t(p) + k]);
+  for (int pair = 0; pair < pairs; ++pair)
+    if (oneWays[2 * size_t(pair)] > 2 * least[0] || oneWays[2 * size_t(pair) + 1] > 2 * least[1])
+      measurePair(pair);
+  comm.allreduceMin(oneWays.data(), int(oneWays.size()));
+  for (int p = 0; p < pairs; ++p) {
+    const double small = oneWays[2 * size_t(p)], big = oneWays[2 * size_t(p) + 1];
+    v[0] = std::max(v[0], small);
+    v[1] = std::max(v[1], (big > small ? big - small : big) / double(kBig));
   }
   comm.allreduceMax(v, 4);
   comm.flush();

@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <chrono>
 #include <initializer_list>
 #include <mutex>
+#include <thread>
 #include <tuple>
 #include <vector>
 
+#include "composite/ScheduleRunner.h"
 #include "composite/ThreadRanks.h"
 
 namespace br {
@@ -198,6 +201,54 @@ TEST(CostModel, MeasuredCostsArePositiveAndTheSameOnEveryRank) {
     EXPECT_LT(c.secondsPerPixelCopied, 1e-3);
     EXPECT_EQ(c.secondsPerPixelCopied, got[0].secondsPerPixelCopied);  // bit-identical
     EXPECT_EQ(c.secondsPerPixel, got[0].secondsPerPixel);
+  }
+}
+
+// Forwards to another communicator; rank 2 sends its first `slow` probe messages 2 ms late.
+class SlowPairOne final : public Communicator {
+ public:
+  SlowPairOne(Communicator& c, int slow) : c_(c), slow_(slow) {}
+  int rank() const override { return c_.rank(); }
+  int size() const override { return c_.size(); }
+  void allreduceMax(double* v, int n) override { c_.allreduceMax(v, n); }
+  void allreduceMin(double* v, int n) override { c_.allreduceMin(v, n); }
+  void allreduceSum(double* v, int n) override { c_.allreduceSum(v, n); }
+  Verdict firstFailure(const Verdict& mine) override { return c_.firstFailure(mine); }
+  void send(int to, int tag, Bytes message) override {
+    if (rank() == 2 && tag == kProbeTag && probes_++ < slow_)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    c_.send(to, tag, std::move(message));
+  }
+  Bytes recv(int from, int tag) override { return c_.recv(from, tag); }
+  void flush() override { c_.flush(); }
+  int probes() const { return probes_; }
+
+ private:
+  Communicator& c_;
+  int slow_, probes_ = 0;
+};
+
+TEST(CostModel, APairTwiceAsSlowAsTheFastestMeasuresAgain) {
+  // Pair 1 (ranks 2 and 3) is slowed through its whole first measurement: 2 warm-up and 50 small
+  // round trips (at 2 ms each they outlast the 8 ms window), 2 and 20 large ones. Its second
+  // measurement is not slowed, so the costs hold the link's time (thread ranks: microseconds),
+  // not the 1 ms one-way of the first.
+  constexpr int kFirst = 2 + 50 + 2 + 20;
+  std::mutex m;
+  std::vector<double> alpha;
+  int probes = 0;
+  runThreadRanks(4, [&](Communicator& comm) {
+    SlowPairOne slow(comm, kFirst);
+    CommCosts c = measureCosts(slow);
+    std::lock_guard<std::mutex> lock(m);
+    alpha.push_back(c.alpha);
+    if (comm.rank() == 2) probes = slow.probes();
+  });
+  EXPECT_GT(probes, kFirst);  // it measured again
+  ASSERT_EQ(alpha.size(), 4u);
+  for (double a : alpha) {
+    EXPECT_EQ(a, alpha[0]);  // bit-identical on every rank
+    EXPECT_LT(a, 0.5e-3);    // not the slowed pair's 1 ms
   }
 }
 
