@@ -84,10 +84,9 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   constexpr int kPairs = 4;
   constexpr size_t kBig = size_t(1) << 20;
   const int pairs = std::min(kPairs, comm.size() / 2);
-  // Per pair its small and large one-way seconds (+inf where not measured), the same on every
-  // rank after the allreduceMin.
-  std::vector<double> oneWays(2 * size_t(pairs), INFINITY);
-  auto measurePair = [&](int pair) {
+  // Per pair its small and large one-way seconds, the slower of its two sides (each rank times
+  // its own; 0 on the ranks not in the pair, so the allreduceMax gives it on every rank).
+  auto measurePair = [&](int pair, std::vector<double>& oneWays) {
     double none = 0;
     if (r / 2 == pair) {
       auto oneWay = [&](size_t bytes, int reps, double window) {
@@ -121,8 +120,9 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
     }
     comm.allreduceMax(&none, 1);  // the others wait here while this pair measures
   };
-  for (int pair = 0; pair < pairs; ++pair) measurePair(pair);
-  comm.allreduceMin(oneWays.data(), int(oneWays.size()));
+  std::vector<double> oneWays(2 * size_t(pairs), 0.0), again(oneWays.size(), 0.0);
+  for (int pair = 0; pair < pairs; ++pair) measurePair(pair, oneWays);
+  comm.allreduceMax(oneWays.data(), int(oneWays.size()));
   // A pair more than twice as slow as the fastest, small or large, measures once more and keeps
   // the lesser of its two: at P = 8 on 2 cores one job in 36 measured one pair's small one-way
   // at 5.2 us against 1.0 for the others and for plain MPI (docs/perf.md, session s20), where the
@@ -131,11 +131,17 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   double least[2] = {INFINITY, INFINITY};
   for (int p = 0; p < pairs; ++p)
     for (int k = 0; k < 2; ++k) least[k] = std::min(least[k], oneWays[2 * size_t(p) + k]);
+  std::vector<bool> retried(size_t(pairs), false);
   for (int pair = 0; pair < pairs; ++pair)
-    if (oneWays[2 * size_t(pair)] > 2 * least[0] || oneWays[2 * size_t(pair) + 1] > 2 * least[1])
-      measurePair(pair);
-  comm.allreduceMin(oneWays.data(), int(oneWays.size()));
+    if (oneWays[2 * size_t(pair)] > 2 * least[0] || oneWays[2 * size_t(pair) + 1] > 2 * least[1]) {
+      measurePair(pair, again);
+      retried[size_t(pair)] = true;
+    }
+  comm.allreduceMax(again.data(), int(again.size()));
   for (int p = 0; p < pairs; ++p) {
+    if (retried[size_t(p)])
+      for (int k = 0; k < 2; ++k)
+        oneWays[2 * size_t(p) + k] = std::min(oneWays[2 * size_t(p) + k], again[2 * size_t(p) + k]);
     const double small = oneWays[2 * size_t(p)], big = oneWays[2 * size_t(p) + 1];
     v[0] = std::max(v[0], small);
     v[1] = std::max(v[1], (big > small ? big - small : big) / double(kBig));
