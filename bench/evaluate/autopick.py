@@ -51,10 +51,10 @@ def against_fastest(named, auto):
     for f in mine:
         for c in (f[1] if f else []):
             r["picks"][c] = r["picks"].get(c, 0) + 1
-    n = {len(f[0]) for fs in list(per.values()) + [mine] for f in fs if f}
-    if any(f is None for fs in list(per.values()) + [mine] for f in fs) or len(n) != 1:
+    every = [f for fs in per.values() for f in fs] + mine
+    if any(f is None for f in every) or len({len(f[0]) for f in every}) != 1:
         return r
-    n = n.pop()
+    n = len(every[0][0])
     cost = {c: [statistics.median(f[0][i] for f in fs) for i in range(n)] for c, fs in per.items()}
     typical = {c: statistics.median(v) for c, v in cost.items()}
     best = min(typical, key=typical.get)
@@ -63,8 +63,9 @@ def against_fastest(named, auto):
         if any(c not in cost for c in f[1]):
             return r
         chosen.append(statistics.median(cost[c][i] for i, c in enumerate(f[1])))
-    r.update(choice_s=statistics.median(chosen), choice_fastest_s=typical[best],
-             choice=statistics.median(chosen) / typical[best], choice_best=best)
+    choice_s = statistics.median(chosen)
+    r.update(choice_s=choice_s, choice_fastest_s=typical[best], choice=choice_s / typical[best],
+             choice_best=best)
     return r
 
 

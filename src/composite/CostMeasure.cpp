@@ -131,15 +131,12 @@ CommCosts measureCosts(Communicator& comm, int width, int height) {
   double least[2] = {INFINITY, INFINITY};
   for (int p = 0; p < pairs; ++p)
     for (int k = 0; k < 2; ++k) least[k] = std::min(least[k], oneWays[2 * size_t(p) + k]);
-  std::vector<bool> retried(size_t(pairs), false);
   for (int pair = 0; pair < pairs; ++pair)
-    if (oneWays[2 * size_t(pair)] > 2 * least[0] || oneWays[2 * size_t(pair) + 1] > 2 * least[1]) {
+    if (oneWays[2 * size_t(pair)] > 2 * least[0] || oneWays[2 * size_t(pair) + 1] > 2 * least[1])
       measurePair(pair, again);
-      retried[size_t(pair)] = true;
-    }
-  comm.allreduceMax(again.data(), int(again.size()));
+  comm.allreduceMax(again.data(), int(again.size()));  // 0 for a pair that did not measure again
   for (int p = 0; p < pairs; ++p) {
-    if (retried[size_t(p)])
+    if (again[2 * size_t(p)] > 0)
       for (int k = 0; k < 2; ++k)
         oneWays[2 * size_t(p) + k] = std::min(oneWays[2 * size_t(p) + k], again[2 * size_t(p) + k]);
     const double small = oneWays[2 * size_t(p)], big = oneWays[2 * size_t(p) + 1];
